@@ -1,0 +1,1 @@
+"""Mamdani fuzzy inference for process parameters. Imports nothing of the project."""

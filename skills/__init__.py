@@ -1,0 +1,1 @@
+"""arbench control layer: atomic skills, the CLIK controller, the simulated robot and contact model."""
