@@ -1,0 +1,63 @@
+"""The CLIK controller: output functions fill constraints, a solver turns them into q̇."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+import numpy as np
+
+from skills.control.constraints import Constraint
+from skills.control.nullspace import solve_nullspace
+from skills.control.qp import QPController
+from skills.robot.model import RobotModel
+
+
+class Output(Protocol):
+    def evaluate(self, k: Constraint) -> None: ...
+
+
+@dataclass
+class Task:
+    constraint: Constraint
+    output: Output
+
+
+class Clik:
+    """Joint position limits are a hard set constraint K_l(q_min − q) ≤ q̇ ≤ K_l(q_max − q), intersected
+    with the velocity limits as bounds on q̇ (shrunk by `margin` so the simulator never clips)."""
+
+    def __init__(self, robot: RobotModel, tasks: list[Task], frames: list, solver: Literal["qp", "nullspace"] = "qp",
+                 limit_gain: float = 10.0, limit_margin: float = 0.02, velocity_scale: float = 0.95,
+                 c: float = 1e-3) -> None:
+        self.robot, self.tasks, self.frames, self.solver = robot, tasks, frames, solver
+        self.limit_gain, self.margin = limit_gain, limit_margin
+        self.v_max = robot.v_max * velocity_scale
+        self.constraints = [t.constraint for t in tasks]
+        self.qp = QPController(robot.nq, 0, self.constraints, c=c) if solver == "qp" else None
+        self.lo = np.zeros(robot.nq)
+        self.hi = np.zeros(robot.nq)
+
+    def bounds(self, q: np.ndarray) -> None:
+        np.multiply(self.limit_gain, self.robot.q_min + self.margin - q, out=self.lo)
+        np.multiply(self.limit_gain, self.robot.q_max - self.margin - q, out=self.hi)
+        np.maximum(self.lo, -self.v_max, out=self.lo)
+        np.minimum(self.hi, self.v_max, out=self.hi)
+        # outside the limits (only possible from an infeasible start) the band may invert: hold still
+        np.minimum(self.lo, np.maximum(self.hi, 0.0), out=self.lo)
+        np.maximum(self.hi, np.minimum(self.lo, 0.0), out=self.hi)
+
+    def step(self, q: np.ndarray) -> np.ndarray:
+        """q̇ for the current q; outputs must already see robot.update(q) and the frames updated."""
+        for t in self.tasks:
+            t.output.evaluate(t.constraint)
+        self.bounds(q)
+        if self.qp is not None:
+            self.qp.bounds_lo[:] = self.lo
+            self.qp.bounds_hi[:] = self.hi
+            return self.qp.solve()[: self.robot.nq]
+        return solve_nullspace(self.constraints, self.robot.nq, self.lo, self.hi)
+
+    def update_kinematics(self, q: np.ndarray) -> None:
+        self.robot.update(q)
+        for f in self.frames:
+            f.update()

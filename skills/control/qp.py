@@ -1,0 +1,122 @@
+"""The QP controller of paper 7, eqs. (25)-(30), assembled densely and solved with DAQP.
+
+    min_z  c·q̇ᵀW q̇ + c·ẋᵀW_x ẋ + (1+c)·εᵀW_ε ε
+    s.t.   lo_i ≤ J_i z + ε_i ≤ hi_i    (soft: slack ε_i; hard: ε_i = 0)
+           b_l ≤ q̇ ≤ b_u                (velocity limits ∩ joint-limit set constraint)
+
+Structure exploited: a soft *equality* row's slack is exactly ε = b − J z, so it is eliminated into the
+Hessian (no extra variable); soft *set* rows keep one slack each; hard rows are solver rows. The
+constraints' J, lo and hi are re-bound as views into the solver's arrays, so the output functions
+write the QP data in place. If the hard rows are infeasible the step is re-solved with them softened
+(weight `hard_fallback_weight`): the controller always returns a command.
+"""
+from __future__ import annotations
+
+import daqp
+import numpy as np
+
+from skills.control.constraints import Constraint
+
+DAQP_OPTIMAL = (1, 2)  # optimal; optimal with soft constraints
+EQUALITY_SENSE = 5
+
+
+class QPController:
+    def __init__(self, nq: int, nx: int, constraints: list[Constraint], c: float = 1e-3,
+                 w_qdot: np.ndarray | float = 1.0, w_xdot: np.ndarray | float = 1.0,
+                 hard_fallback_weight: float = 1e4) -> None:
+        self.nq, self.nx, self.nz = nq, nx, nq + nx
+        self.constraints = constraints
+        self.c = c
+        self.hard_fallback_weight = hard_fallback_weight
+        soft_eq = [k for k in constraints if not k.hard and k.is_equality]
+        soft_set = [k for k in constraints if not k.hard and not k.is_equality]
+        hard = [k for k in constraints if k.hard]
+        self.hard = hard
+        nz = self.nz
+        m_e = sum(k.dim for k in soft_eq)
+        self.n_slack = sum(k.dim for k in soft_set)
+        self.n_hard = sum(k.dim for k in hard)
+        n = nz + self.n_slack
+        m = self.n_slack + self.n_hard
+        self.n, self.m = n, m
+        # soft-equality block, condensed into the Hessian
+        self.JE = np.zeros((m_e, nz))
+        self.bE = np.zeros(m_e)
+        self.wE = np.zeros(m_e)
+        self.JEw = np.zeros((m_e, nz))
+        self.JtJ = np.zeros((nz, nz))
+        # solver arrays
+        self.H0 = np.zeros((n, n))
+        w = np.concatenate([np.broadcast_to(np.asarray(w_qdot, float), (nq,)),
+                            np.broadcast_to(np.asarray(w_xdot, float), (nx,))])
+        self.H0[:nz, :nz] = np.diag(2.0 * c * w)
+        self.H = np.zeros((n, n))
+        self.f = np.zeros(n)
+        self.A = np.zeros((m, n))
+        self.bu = np.zeros(n + m)  # first n entries are simple bounds on z and the slacks
+        self.bl = np.zeros(n + m)
+        self.bu[nz:n] = np.inf
+        self.bl[nz:n] = -np.inf
+        self.sense = np.zeros(n + m, dtype=np.int32)
+        row = 0
+        for k in soft_eq:
+            self._bind(k, self.JE[row: row + k.dim], self.bE[row: row + k.dim], self.bE[row: row + k.dim])
+            self.wE[row: row + k.dim] = 2.0 * (1.0 + c) * k.w
+            row += k.dim
+        row = 0
+        for k in soft_set + hard:
+            r = slice(row, row + k.dim)
+            b = slice(n + row, n + row + k.dim)
+            self._bind(k, self.A[r, :nz], self.bl[b], self.bu[b])
+            if not k.hard:  # its slack column
+                idx = np.arange(nz + row, nz + row + k.dim)
+                self.A[r, nz + row: nz + row + k.dim] = np.eye(k.dim)
+                self.H0[idx, idx] = 2.0 * (1.0 + c) * k.w
+            elif k.is_equality:
+                self.sense[b] = EQUALITY_SENSE
+            row += k.dim
+        self.bounds_lo = self.bl[:nz]  # views: the caller writes the q̇ bounds here
+        self.bounds_hi = self.bu[:nz]
+        self.z = np.zeros(n)
+        self.fell_back = False  # the last solve needed the softened fallback
+
+    @staticmethod
+    def _bind(k: Constraint, J: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+        J[:] = k.J
+        k.J, k.lo, k.hi = J, lo, hi
+
+    def solve(self) -> np.ndarray:
+        """z = [q̇; ẋ; ε] from the constraints' current e, J and bounds (a view, reused)."""
+        nz = self.nz
+        for k in self.constraints:
+            k.band()
+        H, f = self.H, self.f
+        np.multiply(self.JE, self.wE[:, None], out=self.JEw)
+        np.matmul(self.JEw.T, self.JE, out=self.JtJ)
+        H[:] = self.H0
+        H[:nz, :nz] += self.JtJ
+        np.matmul(self.bE, self.JEw, out=f[:nz])
+        f[:nz] *= -1.0
+        x, _, flag, _ = daqp.solve(H, f, self.A, self.bu, self.bl, self.sense)
+        self.fell_back = flag not in DAQP_OPTIMAL
+        if self.fell_back:
+            x = self._soft_fallback()
+        self.z[:] = x
+        return self.z
+
+    def _soft_fallback(self) -> np.ndarray:
+        """Hard rows infeasible: penalise them instead; the q̇ bounds stay hard (always feasible)."""
+        nz, n = self.nz, self.n
+        H, f = self.H.copy(), self.f.copy()
+        for k in self.hard:
+            mid = np.where(np.isfinite(k.lo) & np.isfinite(k.hi), 0.5 * (k.lo + k.hi),
+                           np.where(np.isfinite(k.lo), k.lo, np.where(np.isfinite(k.hi), k.hi, 0.0)))
+            JW = k.J.T * (2.0 * (1.0 + self.c) * self.hard_fallback_weight)
+            H[:nz, :nz] += JW @ k.J
+            f[:nz] -= JW @ mid
+        ms = self.n_slack
+        bu = np.concatenate([self.bu[:n], self.bu[n: n + ms]])
+        bl = np.concatenate([self.bl[:n], self.bl[n: n + ms]])
+        x, _, flag, _ = daqp.solve(H, f, self.A[:ms].copy(), bu, bl, np.zeros(n + ms, dtype=np.int32))
+        return x if flag in DAQP_OPTIMAL else np.zeros(n)
