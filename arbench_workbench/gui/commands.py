@@ -1,0 +1,319 @@
+"""The workbench's commands: each reads the selection, calls the core, and shows the core's errors.
+
+IsActive uses the same selection rules (gui.selection) as Activated, so a command is active exactly
+when the selection fits it. Every change to the document is one undo transaction.
+"""
+from __future__ import annotations
+
+import FreeCAD
+import FreeCADGui
+
+from arbench_workbench.gui import paths, selection
+from arbench_workbench.gui.panels import report_error
+
+
+def _core():
+    from arbench_workbench import core
+
+    return core
+
+
+def _has_document() -> bool:
+    return FreeCAD.ActiveDocument is not None
+
+
+class _Command:
+    """Base command: a name, an icon, texts, and a transaction around the work."""
+
+    name = ""
+    icon = ""
+    menu_text = ""
+    tooltip = ""
+
+    def GetResources(self):
+        return {"Pixmap": paths.icon(self.icon), "MenuText": self.menu_text, "ToolTip": self.tooltip}
+
+    def IsActive(self):
+        try:
+            return _has_document() and self.fits(selection.current_picks())
+        except Exception:  # IsActive runs on every GUI update: a fault here must not spam or crash
+            return False
+
+    def fits(self, picks) -> bool:
+        return True
+
+    def Activated(self):
+        doc = FreeCAD.ActiveDocument
+        if doc is None:
+            return
+        picks = selection.current_picks()
+        doc.openTransaction(self.menu_text)
+        try:
+            created = self.run(doc, picks)
+        except Exception as exc:
+            doc.abortTransaction()
+            report_error(self.menu_text, exc)
+            return
+        doc.commitTransaction()
+        doc.recompute()
+        if created is not None:
+            self.after(created)
+
+    def run(self, doc, picks):
+        """Do the command's work; return the created object (or None)."""
+        raise NotImplementedError
+
+    def after(self, created) -> None:
+        """What to show once the work is committed."""
+        FreeCADGui.Selection.clearSelection()
+        FreeCADGui.Selection.addSelection(created)
+
+
+class PartFrameCommand(_Command):
+    name = "ARBench_PartFrame"
+    icon = "PartFrame"
+    menu_text = "Part frame"
+    tooltip = "Add the part frame of the selected part (its origin and axes, the frame its features are given in)"
+
+    def fits(self, picks):
+        return selection.one_part(picks) is not None
+
+    def run(self, doc, picks):
+        part = selection.one_part(picks)
+        if part is None:
+            raise ValueError("select one part")
+        return _core().make_part_frame(part)
+
+
+class FeatureFrameCommand(_Command):
+    name = "ARBench_FeatureFrame"
+    icon = "FeatureFrame"
+    menu_text = "Feature frame"
+    tooltip = ("Add a feature frame on the selected vertex, edge or face: a circle's centre, a face's centre "
+               "with z along its normal, a cylinder's axis... Double-click the frame to offset it.")
+
+    def fits(self, picks):
+        return selection.one_element(picks) is not None
+
+    def run(self, doc, picks):
+        pick = selection.one_element(picks)
+        if pick is None:
+            raise ValueError("select one vertex, edge or face of a part")
+        return _core().make_feature_frame(pick.obj, pick.subname, picked_point=pick.point)
+
+    def after(self, created):
+        super().after(created)
+        FreeCADGui.ActiveDocument.setEdit(created.Name, 0)  # the offset panel
+
+
+class GraspFrameCommand(_Command):
+    name = "ARBench_GraspFrame"
+    icon = "GraspFrame"
+    menu_text = "Grasp frame"
+    tooltip = "Mark where the gripper takes the part: a grasp frame on the selected face, edge or vertex, approaching along its z"
+
+    def fits(self, picks):
+        return selection.one_element(picks) is not None
+
+    def run(self, doc, picks):
+        pick = selection.one_element(picks)
+        if pick is None:
+            raise ValueError("select one vertex, edge or face of a part")
+        return _core().make_grasp_frame(pick.obj, pick.subname)
+
+
+class _TaskCommand(_Command):
+    kind = ""
+
+    def fits(self, picks):
+        return selection.two_faces_on_two_parts(picks) is not None
+
+    def pitch(self):
+        return None
+
+    def run(self, doc, picks):
+        pair = selection.two_faces_on_two_parts(picks)
+        if pair is None:
+            raise ValueError("select a face of the moving part, then a face of the fixed part")
+        moving, fixed = pair
+        kwargs = {}
+        if self.kind == "screw":
+            pitch = self.pitch()
+            if pitch is None:
+                return None
+            kwargs["pitch"] = pitch
+        return _core().make_task(self.kind, moving.obj, moving.subname, fixed.obj, fixed.subname, **kwargs)
+
+
+class InsertTaskCommand(_TaskCommand):
+    name = "ARBench_InsertTask"
+    icon = "InsertTask"
+    kind = "insert"
+    menu_text = "Insert task"
+    tooltip = ("Insert a peg into a hole: select the peg's cylindrical face, then the hole's. "
+               "Computes diameters, clearance, insertion length, chamfers and the direction.")
+
+
+class PlaceTaskCommand(_TaskCommand):
+    name = "ARBench_PlaceTask"
+    icon = "PlaceTask"
+    kind = "place"
+    menu_text = "Place task"
+    tooltip = "Place a part on a seat: select the moving part's face, then the seat face of the fixed part"
+
+
+class ScrewTaskCommand(_TaskCommand):
+    name = "ARBench_ScrewTask"
+    icon = "ScrewTask"
+    kind = "screw"
+    menu_text = "Screw task"
+    tooltip = "Screw a screw into a threaded hole: select the shank's face, then the hole's; you are asked the pitch"
+
+    def pitch(self):
+        from arbench_workbench.gui.panels import PitchDialog
+
+        return PitchDialog().ask()
+
+
+class SymmetryCommand(_Command):
+    name = "ARBench_Symmetry"
+    icon = "Symmetry"
+    menu_text = "Symmetry"
+    tooltip = ("Say how the selected part is symmetric (axisymmetric, or n-fold) about a frame's z axis, "
+               "so the planner may turn it freely about that axis")
+
+    def fits(self, picks):
+        return selection.part_and_optional_frame(picks) is not None
+
+    def run(self, doc, picks):
+        from arbench_workbench.gui.panels import SymmetryDialog
+
+        found = selection.part_and_optional_frame(picks)
+        if found is None:
+            raise ValueError("select one part, and optionally one of its frames")
+        part, frame = found
+        answer = SymmetryDialog(part, frames_of(doc, part), chosen=frame).ask()
+        if answer is None:
+            return None
+        kind, frame, order = answer
+        return _core().set_symmetry(part, kind, frame=frame, order=order)
+
+
+def frames_of(doc, part) -> list:
+    """The frame objects of `doc` that belong to `part`."""
+    frames = []
+    for obj in doc.Objects:
+        if selection.annotation_kind(obj) not in selection.FRAME_KINDS:
+            continue
+        if any(getattr(obj, prop, None) is part for prop in ("Part", "Source", "Owner")) or part in obj.OutList:
+            frames.append(obj)
+    return frames
+
+
+class EditFrameCommand(_Command):
+    name = "ARBench_EditFrame"
+    icon = "EditFrame"
+    menu_text = "Edit frame offset"
+    tooltip = "Offset the selected frame: a translation and roll-pitch-yaw from where its sub-element puts it"
+
+    def fits(self, picks):
+        return selection.one_frame(picks) is not None
+
+    def Activated(self):
+        frame = selection.one_frame(selection.current_picks())
+        if frame is not None:
+            FreeCADGui.ActiveDocument.setEdit(frame.Name, 0)
+
+
+class ExportCommand(_Command):
+    name = "ARBench_Export"
+    icon = "Export"
+    menu_text = "Export assembly"
+    tooltip = "Write the assembly package (assembly.json and one STL per part) into a folder or a .zip file"
+
+    def Activated(self):
+        from arbench_workbench.gui.panels import ask_export_target
+
+        doc = FreeCAD.ActiveDocument
+        if doc is None:
+            return
+        target = ask_export_target(doc.Label)
+        if target is None:
+            return
+        path, as_zip = target
+        try:
+            summary = _core().export_package(doc, path, as_zip=as_zip)
+        except Exception as exc:
+            report_error(self.menu_text, exc)
+            return
+        FreeCAD.Console.PrintMessage("ARBench: exported {} to {}\n".format(doc.Label, summary.get("path", path)))
+
+
+class ValidateCommand(_Command):
+    name = "ARBench_Validate"
+    icon = "Validate"
+    menu_text = "Validate annotations"
+    tooltip = "Check every frame and task (lost sub-elements, missing frames, bad tasks) and list every problem"
+
+    def Activated(self):
+        from arbench_workbench.gui.panels import ProblemsDialog, problem_row
+
+        doc = FreeCAD.ActiveDocument
+        if doc is None:
+            return
+        try:
+            problems = list(_core().validate(doc))
+        except Exception as exc:
+            report_error(self.menu_text, exc)
+            return
+        for problem in problems:
+            severity, name, message = problem_row(problem)
+            write = FreeCAD.Console.PrintError if severity == "error" else FreeCAD.Console.PrintWarning
+            write("ARBench: {} {}: {}\n".format(severity, name, message))
+        FreeCAD.Console.PrintMessage("ARBench: validation found {} problem(s)\n".format(len(problems)))
+        ProblemsDialog(problems).exec_()
+
+
+class SuggestTasksCommand(_Command):
+    name = "ARBench_SuggestTasks"
+    icon = "SuggestTasks"
+    menu_text = "Suggest tasks"
+    tooltip = "Find coaxial cylindrical peg/hole pairs between parts and offer Insert tasks with their clearance"
+
+    def Activated(self):
+        from arbench_workbench.gui.panels import SuggestionsDialog
+
+        doc = FreeCAD.ActiveDocument
+        if doc is None:
+            return
+        try:
+            suggestions = list(_core().suggest_insert_tasks(doc))
+        except Exception as exc:
+            report_error(self.menu_text, exc)
+            return
+        chosen = SuggestionsDialog(suggestions).ask()
+        if not chosen:
+            return
+        doc.openTransaction(self.menu_text)
+        try:
+            for s in chosen:
+                _core().make_task("insert", s.moving_part, s.moving_subname, s.fixed_part, s.fixed_subname)
+        except Exception as exc:
+            doc.abortTransaction()
+            report_error(self.menu_text, exc)
+            return
+        doc.commitTransaction()
+        doc.recompute()
+
+
+ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,
+                     InsertTaskCommand, PlaceTaskCommand, ScrewTaskCommand, SymmetryCommand)
+PACKAGE_COMMANDS = (SuggestTasksCommand, ValidateCommand, ExportCommand)
+ALL_COMMANDS = ANNOTATE_COMMANDS + PACKAGE_COMMANDS
+
+
+def register_all() -> tuple[list[str], list[str]]:
+    """Register every command with FreeCADGui; returns (annotate names, package names)."""
+    for cls in ALL_COMMANDS:
+        FreeCADGui.addCommand(cls.name, cls())
+    return [c.name for c in ANNOTATE_COMMANDS], [c.name for c in PACKAGE_COMMANDS]

@@ -1,0 +1,291 @@
+"""Dialogs and task panels: the frame offset editor, and the dialogs the commands ask and report with.
+
+Every dialog is a small QDialog subclass with an `objectName`, so that a test (or a user's macro) can
+find the open dialog, fill it in and accept it.
+"""
+from __future__ import annotations
+
+import math
+
+import FreeCAD
+from PySide import QtCore, QtGui
+
+try:  # Qt5 keeps the widgets in QtGui through FreeCAD's shim; Qt6 through QtWidgets
+    from PySide import QtWidgets
+except ImportError:  # pragma: no cover - FreeCAD's 0.20 shim has both, this is for odd builds
+    QtWidgets = QtGui
+
+
+def report_error(title: str, exc: BaseException) -> None:
+    """Tell the user that `title` failed and why: in the report view and in a message box."""
+    message = "{}: {}".format(type(exc).__name__, exc) if not str(exc) else str(exc)
+    FreeCAD.Console.PrintError("ARBench: {}: {}\n".format(title, message))
+    QtWidgets.QMessageBox.critical(_main_window(), "ARBench: " + title, message)
+
+
+def _main_window():
+    import FreeCADGui
+
+    return FreeCADGui.getMainWindow()
+
+
+def _spin(minimum: float, maximum: float, value: float, decimals: int, suffix: str) -> QtWidgets.QDoubleSpinBox:
+    box = QtWidgets.QDoubleSpinBox()
+    box.setRange(minimum, maximum)
+    box.setDecimals(decimals)
+    box.setValue(value)
+    box.setSuffix(suffix)
+    return box
+
+
+def offset_of(frame) -> tuple[list[float], list[float]]:
+    """The frame's offset as ([x, y, z] mm, [roll, pitch, yaw] degrees)."""
+    offset = getattr(frame, "Offset", None) or FreeCAD.Placement()
+    yaw, pitch, roll = offset.Rotation.toEuler()  # FreeCAD's Euler order is yaw-pitch-roll (z-y'-x'')
+    return [offset.Base.x, offset.Base.y, offset.Base.z], [roll, pitch, yaw]
+
+
+def offset_placement(xyz, rpy_deg) -> "FreeCAD.Placement":
+    """A Placement from a translation in mm and roll-pitch-yaw in degrees (rotations about x, y', z'')."""
+    roll, pitch, yaw = rpy_deg
+    return FreeCAD.Placement(FreeCAD.Vector(*xyz), FreeCAD.Rotation(yaw, pitch, roll))
+
+
+class FrameOffsetPanel:
+    """Task panel that edits a frame's offset (xyz + roll-pitch-yaw) and axis length, with live preview."""
+
+    def __init__(self, frame):
+        self.frame = frame
+        self.original = (FreeCAD.Placement(getattr(frame, "Offset", FreeCAD.Placement())),
+                         float(getattr(frame, "AxisLength", 10.0)))
+        self.form = QtWidgets.QWidget()
+        self.form.setObjectName("ARBench_FrameOffsetPanel")
+        self.form.setWindowTitle("Frame offset: " + frame.Label)
+        layout = QtWidgets.QFormLayout(self.form)
+        xyz, rpy = offset_of(frame)
+        self.xyz = [_spin(-1e5, 1e5, v, 3, " mm") for v in xyz]
+        self.rpy = [_spin(-360.0, 360.0, v, 3, " °") for v in rpy]
+        self.axis_length = _spin(0.1, 1e4, self.original[1], 2, " mm")
+        for label, box in zip(("x", "y", "z", "roll (x)", "pitch (y)", "yaw (z)", "axis length"),
+                              self.xyz + self.rpy + [self.axis_length]):
+            layout.addRow(label, box)
+            box.valueChanged.connect(self.preview)
+        self.message = QtWidgets.QLabel()
+        self.message.setWordWrap(True)
+        layout.addRow(self.message)
+
+    def values(self):
+        return [b.value() for b in self.xyz], [b.value() for b in self.rpy], self.axis_length.value()
+
+    def apply(self, xyz, rpy, axis_length) -> None:
+        from arbench_workbench import core
+
+        set_offset = getattr(core, "set_frame_offset", None)
+        placement = offset_placement(xyz, rpy)
+        if set_offset is not None:
+            set_offset(self.frame, placement)
+        else:
+            self.frame.Offset = placement
+        self.frame.AxisLength = axis_length
+        self.frame.Document.recompute()
+
+    def preview(self, *_):
+        try:
+            self.apply(*self.values())
+            self.message.setText("")
+        except Exception as exc:  # shown in the panel while the user types; accept() reports it properly
+            self.message.setText(str(exc))
+
+    def accept(self):
+        import FreeCADGui
+
+        try:
+            self.apply(*self.values())
+        except Exception as exc:
+            report_error("frame offset", exc)
+            return False
+        FreeCADGui.ActiveDocument.resetEdit()
+        FreeCADGui.Control.closeDialog()
+        return True
+
+    def reject(self):
+        import FreeCADGui
+
+        try:
+            offset, length = self.original
+            xyz, rpy = [offset.Base.x, offset.Base.y, offset.Base.z], offset_of_placement(offset)
+            self.apply(xyz, rpy, length)
+        except Exception as exc:
+            report_error("frame offset", exc)
+        FreeCADGui.ActiveDocument.resetEdit()
+        FreeCADGui.Control.closeDialog()
+        return True
+
+    def getStandardButtons(self):
+        return int(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+
+
+def offset_of_placement(placement) -> list[float]:
+    yaw, pitch, roll = placement.Rotation.toEuler()
+    return [roll, pitch, yaw]
+
+
+class _Dialog(QtWidgets.QDialog):
+    def __init__(self, name: str, title: str):
+        super().__init__(_main_window())
+        self.setObjectName(name)
+        self.setWindowTitle(title)
+        self.layout_ = QtWidgets.QVBoxLayout(self)
+
+    def add_buttons(self, ok: bool = True):
+        flags = QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel if ok else QtWidgets.QDialogButtonBox.Close
+        self.buttons = QtWidgets.QDialogButtonBox(flags)
+        self.buttons.accepted.connect(self.accept)
+        self.buttons.rejected.connect(self.reject)
+        self.layout_.addWidget(self.buttons)
+
+
+class PitchDialog(_Dialog):
+    """Asks the thread pitch of a Screw task (threads are rarely modelled, so the user says it)."""
+
+    def __init__(self, default_mm: float = 1.25):
+        super().__init__("ARBench_PitchDialog", "ARBench: screw task")
+        self.layout_.addWidget(QtWidgets.QLabel("Thread pitch of the screw:"))
+        self.pitch = _spin(0.01, 20.0, default_mm, 3, " mm")
+        self.layout_.addWidget(self.pitch)
+        self.add_buttons()
+
+    def ask(self):
+        """The pitch in mm, or None when cancelled."""
+        return self.pitch.value() if self.exec_() == QtWidgets.QDialog.Accepted else None
+
+
+class SymmetryDialog(_Dialog):
+    """Asks the kind of symmetry (axisymmetric or n-fold), its order, and the frame whose z is the axis."""
+
+    KINDS = (("axisymmetric", "Axisymmetric about the frame's z axis"), ("nfold", "n-fold about the frame's z axis"))
+
+    def __init__(self, part, frames, chosen=None):
+        super().__init__("ARBench_SymmetryDialog", "ARBench: symmetry of " + part.Label)
+        form = QtWidgets.QFormLayout()
+        self.kind = QtWidgets.QComboBox()
+        for key, text in self.KINDS:
+            self.kind.addItem(text, key)
+        self.order = QtWidgets.QSpinBox()
+        self.order.setRange(2, 360)
+        self.order.setValue(2)
+        self.frame = QtWidgets.QComboBox()
+        self.frame.addItem("(the part frame)", None)
+        self.frames = list(frames)
+        for f in self.frames:
+            self.frame.addItem(f.Label, f.Name)
+        if chosen is not None and chosen in self.frames:
+            self.frame.setCurrentIndex(1 + self.frames.index(chosen))
+        self.kind.currentIndexChanged.connect(lambda *_: self.order.setEnabled(self.kind_key() == "nfold"))
+        self.order.setEnabled(False)
+        form.addRow("kind", self.kind)
+        form.addRow("order n", self.order)
+        form.addRow("axis frame", self.frame)
+        self.layout_.addLayout(form)
+        self.add_buttons()
+
+    def kind_key(self) -> str:
+        return self.KINDS[self.kind.currentIndex()][0]
+
+    def ask(self):
+        """(kind, frame or None, order or None), or None when cancelled."""
+        if self.exec_() != QtWidgets.QDialog.Accepted:
+            return None
+        index = self.frame.currentIndex()
+        frame = self.frames[index - 1] if index > 0 else None
+        order = self.order.value() if self.kind_key() == "nfold" else None
+        return self.kind_key(), frame, order
+
+
+class ProblemsDialog(_Dialog):
+    """Lists every problem that Validate found: severity, object, message."""
+
+    def __init__(self, problems):
+        super().__init__("ARBench_ProblemsDialog", "ARBench: validation")
+        summary = "No problems found." if not problems else "{} problem(s) found:".format(len(problems))
+        self.layout_.addWidget(QtWidgets.QLabel(summary))
+        self.table = QtWidgets.QTableWidget(len(problems), 3)
+        self.table.setHorizontalHeaderLabels(["severity", "object", "message"])
+        for row, problem in enumerate(problems):
+            for col, text in enumerate(problem_row(problem)):
+                self.table.setItem(row, col, QtWidgets.QTableWidgetItem(text))
+        self.table.horizontalHeader().setStretchLastSection(True)
+        self.table.setEditTriggers(QtWidgets.QAbstractItemView.NoEditTriggers)
+        self.layout_.addWidget(self.table)
+        self.resize(720, 320)
+        self.add_buttons(ok=False)
+
+
+def problem_row(problem) -> tuple[str, str, str]:
+    obj = getattr(problem, "object", None)
+    name = obj if isinstance(obj, str) else getattr(obj, "Label", "") if obj is not None else ""
+    return str(getattr(problem, "severity", "")), str(name), str(getattr(problem, "message", problem))
+
+
+def _label(obj) -> str:
+    return obj if isinstance(obj, str) else getattr(obj, "Label", str(obj))
+
+
+def suggestion_text(s) -> str:
+    clearance = getattr(s, "clearance", None)
+    clearance_text = "{:.3f} mm".format(clearance) if isinstance(clearance, (int, float)) else "?"
+    return "{} {}  into  {} {}   (diametral clearance {})".format(
+        _label(s.moving_part), s.moving_subname, _label(s.fixed_part), s.fixed_subname, clearance_text)
+
+
+class SuggestionsDialog(_Dialog):
+    """Lists coaxial peg/hole pairs with their clearance; the user ticks the Insert tasks to create."""
+
+    def __init__(self, suggestions):
+        super().__init__("ARBench_SuggestionsDialog", "ARBench: suggested insert tasks")
+        self.suggestions = list(suggestions)
+        text = ("No coaxial peg/hole pairs found between parts." if not self.suggestions
+                else "Coaxial peg/hole pairs in the assembled pose. Tick the Insert tasks to create:")
+        self.layout_.addWidget(QtWidgets.QLabel(text))
+        self.list = QtWidgets.QListWidget()
+        for s in self.suggestions:
+            item = QtWidgets.QListWidgetItem(suggestion_text(s))
+            item.setFlags(item.flags() | QtCore.Qt.ItemIsUserCheckable)
+            item.setCheckState(QtCore.Qt.Checked)
+            self.list.addItem(item)
+        self.layout_.addWidget(self.list)
+        self.resize(720, 320)
+        self.add_buttons()
+
+    def chosen(self):
+        return [s for i, s in enumerate(self.suggestions) if self.list.item(i).checkState() == QtCore.Qt.Checked]
+
+    def ask(self):
+        """The ticked suggestions, or None when cancelled."""
+        return self.chosen() if self.exec_() == QtWidgets.QDialog.Accepted else None
+
+
+def ask_export_target(document_name: str):
+    """Asks where to export: a .zip file or a folder; returns (path, as_zip) or None when cancelled."""
+    box = QtWidgets.QMessageBox(_main_window())
+    box.setObjectName("ARBench_ExportKindDialog")
+    box.setWindowTitle("ARBench: export assembly")
+    box.setText("Export the assembly package of '{}' as a folder or as a .zip file?".format(document_name))
+    folder = box.addButton("Folder…", QtWidgets.QMessageBox.AcceptRole)
+    archive = box.addButton(".zip file…", QtWidgets.QMessageBox.AcceptRole)
+    box.addButton(QtWidgets.QMessageBox.Cancel)
+    box.exec_()
+    if box.clickedButton() is folder:
+        path = QtWidgets.QFileDialog.getExistingDirectory(_main_window(), "Export assembly package into folder")
+        return (path, False) if path else None
+    if box.clickedButton() is archive:
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(
+            _main_window(), "Export assembly package", document_name + ".zip", "Zip archive (*.zip)")
+        if not path:
+            return None
+        return (path if path.lower().endswith(".zip") else path + ".zip"), True
+    return None
+
+
+def deg(rad: float) -> float:
+    return math.degrees(rad)

@@ -1,0 +1,298 @@
+"""View providers: how ARBench objects are drawn in the 3D view and shown in the tree.
+
+- A frame (part, feature, grasp or task frame) is a triad at its global Placement: red x, green y,
+  blue z, each `AxisLength` mm long with a cone at its tip, and its label. A stale frame (it lost its
+  sub-element on a recompute) is drawn dashed and greyed, with "(stale)" after its label.
+- A task is an arrow from its moving frame to its fixed frame, coloured by task kind.
+- A symmetry has no geometry; it shows in the tree with its icon.
+
+`attach(obj, kind)` is what the core calls when it creates an object while the GUI is up.
+"""
+from __future__ import annotations
+
+import FreeCAD
+
+from arbench_workbench.gui import paths
+
+FRAME_ICONS = {
+    "part_frame": "PartFrame",
+    "feature_frame": "FeatureFrame",
+    "grasp_frame": "GraspFrame",
+    "task_frame": "TaskFrame",
+}
+TASK_ICONS = {"insert": "InsertTask", "place": "PlaceTask", "screw": "ScrewTask"}
+TASK_COLOURS = {"insert": (1.0, 0.8, 0.0), "place": (0.0, 0.8, 0.9), "screw": (0.9, 0.2, 0.9)}
+AXIS_COLOURS = ((0.9, 0.1, 0.1), (0.1, 0.75, 0.1), (0.15, 0.3, 1.0))
+STALE_TINT = 0.45  # a stale frame's colours are mixed this much towards grey
+STALE_PATTERN = 0x0F0F  # dashed
+SOLID_PATTERN = 0xFFFF
+DISPLAY_MODE = "Default"
+
+
+def attach(obj, kind: str) -> None:
+    """Give `obj` (an ARBench object of `kind`) the view provider that draws it; no-op without a view."""
+    vobj = getattr(obj, "ViewObject", None)
+    if vobj is None:
+        return
+    if kind in FRAME_ICONS:
+        ViewProviderFrame(vobj, kind)
+    elif kind == "task":
+        ViewProviderTask(vobj)
+    elif kind == "symmetry":
+        ViewProviderSymmetry(vobj)
+    else:
+        raise ValueError("ARBench: no view provider for object kind {!r} ({})".format(kind, obj.Name))
+
+
+def task_kind(obj) -> str:
+    """'insert', 'place' or 'screw' for a task object, read from whichever property the core uses."""
+    for prop in ("TaskType", "Kind", "Type"):
+        value = getattr(obj, prop, None)
+        if isinstance(value, str) and value.lower() in TASK_ICONS:
+            return value.lower()
+    name = type(getattr(obj, "Proxy", None)).__name__.lower()
+    return next((k for k in TASK_ICONS if k in name), "insert")
+
+
+def _is_geo_feature(obj) -> bool:
+    # A GeoFeature's own view provider already applies its Placement to our nodes: don't apply it twice.
+    return obj.isDerivedFrom("App::GeoFeature")
+
+
+def _mix(colour, tint):
+    return tuple(c * (1.0 - tint) + 0.5 * tint for c in colour)
+
+
+class _ViewProviderBase:
+    """Shared plumbing: proxy registration, display mode, saving (nothing to save), icons."""
+
+    icon_name = "ARBench"
+
+    def __init__(self, vobj):
+        vobj.Proxy = self
+        self.Object = vobj.Object
+
+    def attach(self, vobj):
+        from pivy import coin
+
+        self.Object = vobj.Object
+        self.root = coin.SoSeparator()
+        self.build(vobj, self.root)
+        vobj.addDisplayMode(self.root, DISPLAY_MODE)
+        self.refresh()
+
+    def build(self, vobj, root):
+        """Add this view provider's coin nodes under `root`."""
+
+    def refresh(self):
+        """Bring the drawing up to date with the object's properties."""
+
+    def getDisplayModes(self, vobj):
+        return [DISPLAY_MODE]
+
+    def getDefaultDisplayMode(self):
+        return DISPLAY_MODE
+
+    def setDisplayMode(self, mode):
+        return mode
+
+    def updateData(self, obj, prop):
+        self.refresh()
+
+    def onChanged(self, vobj, prop):
+        pass
+
+    def getIcon(self):
+        return paths.icon(self.icon_name)
+
+    # FreeCAD 0.20 saves proxies with __getstate__/__setstate__, 1.0+ with dumps/loads.
+    def __getstate__(self):
+        return None
+
+    def __setstate__(self, state):
+        return None
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+
+class ViewProviderFrame(_ViewProviderBase):
+    """A triad at the frame's Placement, scaled by AxisLength, dashed and greyed when Stale."""
+
+    def __init__(self, vobj, kind: str = "feature_frame"):
+        self.kind = kind
+        self.icon_name = FRAME_ICONS.get(kind, "FeatureFrame")
+        super().__init__(vobj)
+
+    def __getstate__(self):
+        return {"kind": self.kind}
+
+    def __setstate__(self, state):
+        self.kind = (state or {}).get("kind", "feature_frame")
+        self.icon_name = FRAME_ICONS.get(self.kind, "FeatureFrame")
+
+    dumps = __getstate__
+    loads = __setstate__
+
+    def build(self, vobj, root):
+        from pivy import coin
+
+        self.transform = coin.SoTransform()
+        self.scale = coin.SoScale()
+        self.style = coin.SoDrawStyle()
+        self.style.lineWidth = 3
+        self.colours = []
+        root.addChild(self.transform)
+        label = coin.SoSeparator()
+        self.label_colour = coin.SoBaseColor()
+        self.label = coin.SoText2()
+        label.addChild(self.label_colour)
+        label.addChild(self.label)
+        root.addChild(label)
+        root.addChild(self.scale)
+        root.addChild(self.style)
+        # unit axes; cones point +y by default, so turn them onto x and z
+        turns = ((coin.SbVec3f(0, 0, 1), -1.5708), (None, 0.0), (coin.SbVec3f(1, 0, 0), 1.5708))
+        for i, (axis_turn, angle) in enumerate(turns):
+            tip = [0.0, 0.0, 0.0]
+            tip[i] = 1.0
+            sep = coin.SoSeparator()
+            colour = coin.SoBaseColor()
+            self.colours.append(colour)
+            coords = coin.SoCoordinate3()
+            coords.point.setValues(0, 2, [[0.0, 0.0, 0.0], tip])
+            sep.addChild(colour)
+            sep.addChild(coords)
+            sep.addChild(coin.SoLineSet())
+            cone_at = coin.SoTranslation()
+            cone_at.translation.setValue([t * 0.9 for t in tip])
+            sep.addChild(cone_at)
+            if axis_turn is not None:
+                sep.addChild(coin.SoRotation(coin.SbRotation(axis_turn, angle)))
+            cone = coin.SoCone()
+            cone.height = 0.2
+            cone.bottomRadius = 0.06
+            sep.addChild(cone)
+            root.addChild(sep)
+
+    def is_stale(self) -> bool:
+        return bool(getattr(self.Object, "Stale", False))
+
+    def refresh(self):
+        if not hasattr(self, "transform"):
+            return
+        obj = self.Object
+        if _is_geo_feature(obj):
+            self.transform.setToDefaults()
+        else:
+            placement = getattr(obj, "Placement", FreeCAD.Placement())
+            self.transform.translation.setValue(tuple(placement.Base))
+            self.transform.rotation.setValue(tuple(placement.Rotation.Q))
+        length = float(getattr(obj, "AxisLength", 10.0) or 10.0)
+        self.scale.scaleFactor.setValue(length, length, length)
+        stale = self.is_stale()
+        self.style.linePattern = STALE_PATTERN if stale else SOLID_PATTERN
+        for node, colour in zip(self.colours, AXIS_COLOURS):
+            node.rgb.setValue(_mix(colour, STALE_TINT) if stale else colour)
+        self.label_colour.rgb.setValue((0.5, 0.5, 0.5) if stale else (0.1, 0.1, 0.1))
+        self.label.string.setValue(obj.Label + (" (stale)" if stale else ""))
+
+    def updateData(self, obj, prop):
+        self.refresh()
+        if prop == "Placement":  # tasks between this frame and another one are drawn from its Placement
+            for user in obj.InList:
+                proxy = getattr(getattr(user, "ViewObject", None), "Proxy", None)
+                if isinstance(proxy, ViewProviderTask):
+                    proxy.refresh()
+
+    def setEdit(self, vobj, mode=0):
+        if mode != 0:
+            return None
+        import FreeCADGui
+
+        from arbench_workbench.gui.panels import FrameOffsetPanel
+
+        FreeCADGui.Control.showDialog(FrameOffsetPanel(vobj.Object))
+        return True
+
+    def unsetEdit(self, vobj, mode=0):
+        if mode != 0:
+            return None
+        import FreeCADGui
+
+        FreeCADGui.Control.closeDialog()
+        return True
+
+    def doubleClicked(self, vobj):
+        import FreeCADGui
+
+        FreeCADGui.ActiveDocument.setEdit(vobj.Object.Name, 0)
+        return True
+
+
+class ViewProviderTask(_ViewProviderBase):
+    """An arrow from the moving frame to the fixed frame, coloured by task kind."""
+
+    def __init__(self, vobj):
+        super().__init__(vobj)
+
+    @property
+    def icon_name(self):  # noqa: D401  (a property so that a reloaded proxy picks the right icon)
+        obj = getattr(self, "Object", None)
+        return TASK_ICONS[task_kind(obj)] if obj is not None else "InsertTask"
+
+    def build(self, vobj, root):
+        from pivy import coin
+
+        self.transform = coin.SoTransform()
+        self.colour = coin.SoBaseColor()
+        style = coin.SoDrawStyle()
+        style.lineWidth = 4
+        self.coords = coin.SoCoordinate3()
+        self.cone_at = coin.SoTransform()
+        self.cone = coin.SoCone()
+        for node in (self.transform, self.colour, style, self.coords, coin.SoLineSet(), self.cone_at, self.cone):
+            root.addChild(node)
+
+    def endpoints(self):
+        """(start, end) in the drawing's coordinates, or None while a frame is missing."""
+        obj = self.Object
+        moving, fixed = getattr(obj, "MovingFrame", None), getattr(obj, "FixedFrame", None)
+        if moving is None or fixed is None:
+            return None
+        start, end = moving.Placement.Base, fixed.Placement.Base
+        if _is_geo_feature(obj):
+            inverse = obj.Placement.inverse()
+            start, end = inverse.multVec(start), inverse.multVec(end)
+        return start, end
+
+    def refresh(self):
+        if not hasattr(self, "coords"):
+            return
+        self.colour.rgb.setValue(TASK_COLOURS[task_kind(self.Object)])
+        ends = self.endpoints()
+        if ends is None:
+            self.coords.point.setValues(0, 2, [[0, 0, 0], [0, 0, 0]])
+            self.cone.height = 0.0
+            return
+        start, end = ends
+        self.coords.point.setValues(0, 2, [tuple(start), tuple(end)])
+        span = end - start
+        length = span.Length
+        head = max(min(length * 0.15, 15.0), 1.0)
+        self.cone.height = head
+        self.cone.bottomRadius = head * 0.3
+        direction = FreeCAD.Vector(span) if length > 1e-9 else FreeCAD.Vector(0, 0, -1)
+        turn = FreeCAD.Rotation(FreeCAD.Vector(0, 1, 0), direction)  # coin cones point along +y
+        tip_base = end - direction.normalize() * (head / 2.0)
+        self.cone_at.translation.setValue(tuple(tip_base))
+        self.cone_at.rotation.setValue(tuple(turn.Q))
+
+
+class ViewProviderSymmetry(_ViewProviderBase):
+    """A symmetry annotation: only a tree entry with its icon."""
+
+    icon_name = "Symmetry"
