@@ -1,0 +1,55 @@
+"""The HTTP planner service: `create_app(settings)` builds the FastAPI app."""
+from __future__ import annotations
+
+from contextlib import asynccontextmanager
+from typing import Any, AsyncIterator
+
+from fastapi import Depends, FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from assembly_service.app import problems, upload
+from assembly_service.app.auth import require_token
+from assembly_service.app.routers import assemblies, health
+from assembly_service.app.services import Services
+from assembly_service.settings import Settings
+
+API_VERSION = "1"
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The app, with its database migrated (Alembic, at start-up) and its mesh store ready."""
+    settings = settings or Settings.from_env()
+    settings.check_bind()
+    services = Services.start(settings)
+
+    @asynccontextmanager
+    async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
+        yield
+        services.close()
+
+    app = FastAPI(title="arbench assembly planner", version=API_VERSION, lifespan=lifespan,
+                  description="Assembly packages in; liaison and precedence graphs, sequences and "
+                              "composed-skill plans out. Errors are RFC 9457 problem details.")
+    app.state.services = services
+    problems.install(app)
+    app.include_router(health.router)
+    secured = [Depends(require_token)]
+    app.include_router(assemblies.router, dependencies=secured)
+    for router in _planning_routers():
+        app.include_router(router, dependencies=secured)
+    app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
+    return app
+
+
+def _planning_routers() -> list[Any]:
+    from assembly_service.app.routers import graphs, plans  # noqa: PLC0415  (they import the planner)
+
+    return [graphs.router, plans.router]
+
+
+def _openapi(app: FastAPI) -> dict[str, Any]:
+    if app.openapi_schema is None:
+        schema = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes)
+        schema.setdefault("components", {}).setdefault("schemas", {}).update(upload.SCHEMAS)
+        app.openapi_schema = problems.problem_openapi(schema)
+    return app.openapi_schema

@@ -1,0 +1,94 @@
+"""Storing and removing assemblies: the database rows and the mesh files, kept consistent.
+
+A new assembly is written in one transaction; mesh files go to the store just before it commits.
+If anything fails, the transaction rolls back and every mesh file this upload created that no
+committed row refers to is removed again, so a failed upload leaves no row and no file.
+"""
+from __future__ import annotations
+
+import uuid
+
+from sqlalchemy import func, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from assembly_service.app.services import Services
+from assembly_service.db.models import AssemblyMeshRow, AssemblyRow, MeshRow
+from assembly_service.package.loader import PackageFiles, content_digest, load_package, parse_document
+
+
+def find_by_content(session: Session, content_sha256: str) -> AssemblyRow | None:
+    return session.scalars(select(AssemblyRow).where(AssemblyRow.content_sha256 == content_sha256)).first()
+
+
+def store_upload(services: Services, files: PackageFiles) -> tuple[AssemblyRow, bool]:
+    """The assembly for this content: (row, True) when new, (existing row, False) when already stored."""
+    digest = content_digest(parse_document(files.assembly_json), files.meshes)
+    with services.db.session() as s:
+        existing = find_by_content(s, digest)
+        if existing is not None:
+            return existing, False
+    loaded = load_package(files, services.limits)  # raises PackageError before anything is written
+    created_files: list[str] = []
+    try:
+        with services.db.transaction() as s:
+            row = AssemblyRow(id=str(uuid.uuid4()), content_sha256=loaded.content_sha256, name=loaded.package.name,
+                              package=loaded.package.model_dump(mode="json"))
+            s.add(row)
+            for mesh in {m.sha256: m for m in loaded.meshes.values()}.values():
+                if s.get(MeshRow, mesh.sha256) is None:
+                    s.add(MeshRow(sha256=mesh.sha256, size_bytes=len(mesh.data), triangles=mesh.triangles))
+            for part, mesh in loaded.meshes.items():
+                row.meshes.append(AssemblyMeshRow(part=part, mesh_sha256=mesh.sha256))
+            s.flush()
+            for mesh in loaded.meshes.values():
+                sha, created = services.store.put(mesh.data)
+                if created:
+                    created_files.append(sha)
+    except BaseException as exc:
+        _remove_unreferenced(services, created_files)
+        if isinstance(exc, IntegrityError):  # the same content committed concurrently: answer with that one
+            with services.db.session() as s:
+                existing = find_by_content(s, loaded.content_sha256)
+                if existing is not None:
+                    return existing, False
+        raise
+    for mesh in loaded.meshes.values():
+        services.meshes.put(mesh.sha256, mesh.mesh)
+    return row, True
+
+
+def _remove_unreferenced(services: Services, shas: list[str]) -> None:
+    if not shas:
+        return
+    with services.db.session() as s:
+        kept = set(s.scalars(select(MeshRow.sha256).where(MeshRow.sha256.in_(shas))))
+    for sha in set(shas) - kept:
+        services.store.remove(sha)
+        services.meshes.drop(sha)
+
+
+def delete_assembly(services: Services, session: Session, row: AssemblyRow) -> None:
+    """Delete the assembly, its plans, and the meshes no other assembly uses (rows, then files)."""
+    shas = {m.mesh_sha256 for m in row.meshes}
+    session.delete(row)
+    session.flush()
+    still_used = set(session.scalars(
+        select(AssemblyMeshRow.mesh_sha256).where(AssemblyMeshRow.mesh_sha256.in_(shas)).distinct()))
+    orphans = shas - still_used
+    for sha in orphans:
+        mesh = session.get(MeshRow, sha)
+        if mesh is not None:
+            session.delete(mesh)
+    session.commit()
+    # Files go only after the commit: a crash in between leaves an unused file, never a dangling row.
+    for sha in orphans:
+        services.store.remove(sha)
+        services.meshes.drop(sha)
+
+
+def page(session: Session, limit: int, offset: int) -> tuple[list[AssemblyRow], int]:
+    total = session.scalar(select(func.count()).select_from(AssemblyRow)) or 0
+    rows = session.scalars(select(AssemblyRow).order_by(AssemblyRow.created_at, AssemblyRow.id)
+                           .limit(limit).offset(offset)).all()
+    return list(rows), int(total)

@@ -1,0 +1,3 @@
+"""Placeholder replaced below once the planner lands."""
+from fastapi import APIRouter
+router = APIRouter()
