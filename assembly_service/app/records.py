@@ -41,10 +41,10 @@ def store_upload(services: Services, files: PackageFiles) -> tuple[AssemblyRow, 
             for part, mesh in loaded.meshes.items():
                 row.meshes.append(AssemblyMeshRow(part=part, mesh_sha256=mesh.sha256))
             s.flush()
-            for mesh in loaded.meshes.values():
-                sha, created = services.store.put(mesh.data)
-                if created:
-                    created_files.append(sha)
+            for mesh in {m.sha256: m for m in loaded.meshes.values()}.values():
+                if not services.store.exists(mesh.sha256):
+                    created_files.append(mesh.sha256)  # before writing: a put that fails midway is covered
+                services.store.put(mesh.data)
     except BaseException as exc:
         _remove_unreferenced(services, created_files)
         if isinstance(exc, IntegrityError):  # the same content committed concurrently: answer with that one

@@ -1,0 +1,75 @@
+"""Running the planner for a stored assembly, and keeping what it computes.
+
+The liaison and precedence graphs depend only on the assembly's content, so each is computed once
+and stored on the assembly's row; a precedence failure (a cycle, a blocked task) is stored as its
+problem details and answered again without recomputing.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import trimesh
+from sqlalchemy.orm import Session
+
+from assembly_service.app.problems import ProblemError
+from assembly_service.app.services import Services
+from assembly_service.db.models import AssemblyRow
+from assembly_service.package.models import AssemblyPackage
+from assembly_service.planning.errors import BlockedTaskError, PlanningError, PrecedenceCycleError
+from assembly_service.planning.liaison import LiaisonGraph, liaison_graph
+from assembly_service.planning.precedence import PrecedenceGraph, precedence_graph
+
+
+def package_of(row: AssemblyRow) -> AssemblyPackage:
+    return AssemblyPackage.model_validate(row.package)
+
+
+def meshes_of(services: Services, row: AssemblyRow) -> dict[str, trimesh.Trimesh]:
+    return {m.part: services.mesh(m.mesh_sha256) for m in row.meshes}
+
+
+def planning_problem(exc: PlanningError) -> dict[str, Any]:
+    """The problem details (without `instance`) for a planner refusal."""
+    if isinstance(exc, PrecedenceCycleError):
+        return {"status": 422, "slug": "precedence-cycle", "title": "No feasible assembly sequence",
+                "detail": str(exc), "tasks": exc.tasks, "parts": exc.parts,
+                "errors": [{"pointer": "/tasks", "detail": f"task '{t}' is in the cycle"} for t in exc.tasks]}
+    if isinstance(exc, BlockedTaskError):
+        return {"status": 422, "slug": "task-blocked", "title": "A task cannot be done", "detail": str(exc),
+                "tasks": [exc.task], "parts": [exc.part, *exc.blockers], "direction": exc.direction,
+                "errors": [{"pointer": "/tasks", "detail": str(exc), "part": exc.part}]}
+    return {"status": 422, "slug": "planning-failed", "title": "The planner refused this assembly",
+            "detail": str(exc), "errors": []}
+
+
+def raise_problem(problem: dict[str, Any]) -> None:
+    p = dict(problem)
+    raise ProblemError(p.pop("status"), p.pop("slug"), p.pop("title"), p.pop("detail"), errors=p.pop("errors", []), **p)
+
+
+def liaison(services: Services, session: Session, row: AssemblyRow) -> LiaisonGraph:
+    if row.liaison is not None:
+        return LiaisonGraph.model_validate(row.liaison)
+    try:
+        graph = liaison_graph(package_of(row), meshes_of(services, row))
+    except PlanningError as exc:
+        raise_problem(planning_problem(exc))
+    row.liaison = graph.model_dump(mode="json")
+    session.commit()
+    return graph
+
+
+def precedence(services: Services, session: Session, row: AssemblyRow) -> PrecedenceGraph:
+    if row.precedence is not None:
+        return PrecedenceGraph.model_validate(row.precedence)
+    if row.precedence_problem is not None:
+        raise_problem(row.precedence_problem)
+    try:
+        graph = precedence_graph(package_of(row), meshes_of(services, row))
+    except PlanningError as exc:
+        row.precedence_problem = planning_problem(exc)
+        session.commit()
+        raise_problem(row.precedence_problem)
+    row.precedence = graph.model_dump(mode="json")
+    session.commit()
+    return graph

@@ -1,3 +1,0 @@
-"""Placeholder replaced below once the planner lands."""
-from fastapi import APIRouter
-router = APIRouter()
