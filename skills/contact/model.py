@@ -1,0 +1,166 @@
+"""The contact model the simulator calls every control step.
+
+Geometry comes from the analytic pair models (PegInHole, ScrewThread) for the pairs they
+describe and from FCL on the part meshes for everything else. The force law is the same for
+all: a penalty normal force F_n = max(0, k δ + c δ̇) and Coulomb friction through a tangential
+spring-damper anchor per contact that sticks while |F_t| < μ F_n and slips (the anchor is
+dragged along) at μ F_n. Every part but the held one is static.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from skills.world import WorldModel
+
+from .exceptions import ContactError
+from .mesh import MeshBody, mesh_contact
+from .params import ContactParams, PairCoefficients
+from .raw import RawContact
+from .result import Contact, ContactResult
+
+
+class ContactModel:
+    """Contact wrench on the held part against every other part of the world."""
+
+    def __init__(self, world: WorldModel, params: ContactParams | None = None, pairs: Sequence = (),
+                 *, load_meshes: bool = True, mesh_margin: float = 1e-3) -> None:
+        self.world = world
+        self.params = params or ContactParams()
+        self.pairs = list(pairs)
+        self.mesh_margin = mesh_margin
+        self._materials = {p.name: p.material for p in world.parts}
+        self._poses = {p.name: p.pose.matrix() for p in world.parts}
+        self._bodies: dict[str, MeshBody] = {}
+        if load_meshes:
+            for part in world.parts:
+                body = MeshBody.load(part.name, world.mesh_path(part))
+                body.set_pose(self._poses[part.name])
+                self._bodies[part.name] = body
+        names = {p.name for p in self.pairs}
+        if len(names) != len(self.pairs):
+            raise ContactError("pair names must be unique")
+        for pair in self.pairs:
+            pair.bind(world)
+        self._coeffs: dict[tuple[str, str], PairCoefficients] = {}
+        self.held: str | None = None
+        self._anchors: dict[tuple, np.ndarray] = {}
+
+    # --- state --------------------------------------------------------------------------------
+    def set_held(self, part: str | None) -> None:
+        """The part that moves with the gripper (None: nothing held). Resets the friction state."""
+        if part is not None and part not in self._poses:
+            raise ContactError(f"set_held: no part named '{part}' in the world")
+        self.held = part
+        self.reset()
+
+    def set_part_pose(self, part: str, T_world_part: np.ndarray) -> None:
+        """Move a part that is not held (e.g. where the gripper released it)."""
+        if part not in self._poses:
+            raise ContactError(f"set_part_pose: no part named '{part}' in the world")
+        self._poses[part] = np.array(T_world_part, dtype=float)
+        if part in self._bodies:
+            self._bodies[part].set_pose(self._poses[part])
+
+    def part_pose(self, part: str) -> np.ndarray:
+        return self._poses[part].copy()
+
+    def reset(self) -> None:
+        """Forget the friction anchors (every contact starts unstretched)."""
+        self._anchors.clear()
+        for pair in self.pairs:
+            if hasattr(pair, "reset"):
+                pair.reset()
+
+    def coefficients(self, a: str, b: str) -> PairCoefficients:
+        key = (a, b) if a <= b else (b, a)
+        if key not in self._coeffs:
+            self._coeffs[key] = self.params.resolve(self._materials.get(a), self._materials.get(b))
+        return self._coeffs[key]
+
+    # --- geometry -----------------------------------------------------------------------------
+    def raw_contacts(self, T_world_held: np.ndarray) -> list[tuple[RawContact, str]]:
+        """Penetrations of the held part at this pose, each with the name of the other part."""
+        if self.held is None:
+            return []
+        held = self.held
+        self._poses[held] = T_world_held
+        found: list[tuple[RawContact, str]] = []
+        analytic: set[str] = set()
+        for pair in self.pairs:
+            if pair.peg_part == held:
+                other, sign = pair.hole_part, 1.0
+                cs = pair.contacts(T_world_held, self._poses[other])
+            elif pair.hole_part == held:
+                other, sign = pair.peg_part, -1.0
+                cs = pair.contacts(self._poses[other], T_world_held)
+            else:
+                continue
+            analytic.add(other)
+            for c in cs:
+                if sign < 0:
+                    c.normal = -c.normal
+                found.append((c, other))
+        body = self._bodies.get(held)
+        if body is not None:
+            body.set_pose(T_world_held)
+            for name, other_body in self._bodies.items():
+                if name == held or name in analytic or not body.near(other_body, self.mesh_margin):
+                    continue
+                c = mesh_contact(body, other_body, self.params.max_contacts)
+                if c is not None:
+                    found.append((c, name))
+        return found
+
+    # --- force law ----------------------------------------------------------------------------
+    def step(self, T_world_held: np.ndarray, twist_world: np.ndarray, dt: float) -> ContactResult:
+        """The contact wrench on the held part at pose T_world_held moving with twist (v, ω) over dt.
+
+        The wrench is about the held part's origin, in world axes; v is the velocity of that origin.
+        """
+        wrench = np.zeros(6)
+        if self.held is None:
+            return ContactResult(wrench=wrench)
+        T = np.asarray(T_world_held, dtype=float)
+        origin = T[:3, 3]
+        v, w = np.asarray(twist_world[:3], dtype=float), np.asarray(twist_world[3:], dtype=float)
+        contacts: list[Contact] = []
+        alive: set[tuple] = set()
+        for raw, other in self.raw_contacts(T):
+            k = self.coefficients(self.held, other)
+            r = raw.point - origin
+            vp = v + np.cross(w, r)
+            n = raw.normal
+            vn = float(vp @ n)
+            fn = raw.scale * (k.stiffness * raw.depth - k.damping * vn)
+            if fn <= 0.0:
+                self._anchors.pop(raw.key, None)
+                contacts.append(Contact(raw.point, n, raw.depth, 0.0, np.zeros(3), False, raw.source))
+                continue
+            vt = vp - vn * n
+            d = self._anchors.get(raw.key)
+            d = vt * dt if d is None else (d - float(d @ n) * n) + vt * dt
+            kt, ct = raw.scale * k.tangential_stiffness, raw.scale * k.tangential_damping
+            ft = -kt * d - ct * vt
+            limit = k.mu * raw.mu_scale * fn
+            mag = float(np.linalg.norm(ft))
+            sliding = mag > limit
+            if sliding:
+                ft *= limit / mag if mag > 0 else 0.0
+                d = -ft / kt
+            self._anchors[raw.key] = d
+            alive.add(raw.key)
+            f = fn * n + ft
+            wrench[:3] += f
+            wrench[3:] += np.cross(r, f)
+            contacts.append(Contact(raw.point, n, raw.depth, fn, ft, sliding, raw.source))
+        for key in [key for key in self._anchors if key not in alive]:
+            del self._anchors[key]
+        return ContactResult(wrench=wrench, contacts=contacts)
+
+
+def pairs_for(parts: Iterable[str], pairs: Sequence) -> list:
+    """The pair models that involve any of `parts`."""
+    names = set(parts)
+    return [p for p in pairs if p.peg_part in names or p.hole_part in names]

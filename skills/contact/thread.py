@@ -1,0 +1,158 @@
+"""The helix model of a screw in a threaded hole.
+
+The screw's thread flank rests on the hole's flank along a helix of pitch P: with x the
+screw's tightening angle relative to the thread start in turns, the flank allows the screw tip
+down to depth h_flank = P (x − m). Before engagement m = floor(x) + 1, so the flank is the top
+turn of the hole thread, a ramp: a reverse turn rides the screw up the ramp and drops it by a
+pitch as its start passes the hole's start (the engagement drop a thread-finding skill looks
+for). Tightening past x = m keeps m: the screw is engaged and follows the helix down.
+
+The flank force acts along the helix normal (axial cos λ, tangential sin λ, lead angle λ) at
+three points on the pitch radius, with the V-thread's friction μ / cos β (β the flank half
+angle). A lateral bore (a PegInHole with the thread's fit clearance) keeps the screw coaxial.
+At the engagement length the head seats on the top face and the torque rises.
+
+Cross-thread: if, when the thread engages, the screw axis is tilted from the hole axis by more
+than `cross_thread_tolerance`, the threads bind: a radial squeeze that grows with the depth
+turned since engagement adds friction, so torque rises long before the engagement length.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from skills.world import WorldModel
+
+from .exceptions import ContactError
+from .frames import FLIP_Z, frame_in_part, invert
+from .peg_hole import PegInHole
+from .raw import RawContact
+
+
+class ScrewThread:
+    """A screw/threaded-hole pair: frames as for PegInHole (screw tip z out of the tip, hole mouth z out)."""
+
+    kind = "screw_thread"
+
+    def __init__(self, screw_part: str, screw_frame: str, hole_part: str, hole_frame: str, *,
+                 nominal_diameter: float, pitch: float, engagement_length: float,
+                 thread_start: float = 0.0, fit_clearance: float = 2e-4, hole_depth: float | None = None,
+                 head_radius: float | None = None, flank_half_angle: float = math.radians(30.0),
+                 cross_thread_tolerance: float = math.radians(3.0), cross_thread_stiffness_ratio: float = 1.0,
+                 screw_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True, name: str | None = None) -> None:
+        self.name = name or f"{screw_part}_in_{hole_part}"
+        for field, value in {"nominal_diameter": nominal_diameter, "pitch": pitch,
+                             "engagement_length": engagement_length}.items():
+            if not value > 0:
+                raise ContactError(f"{self.name}: {field} must be > 0 (got {value})")
+        if pitch >= nominal_diameter:
+            raise ContactError(f"{self.name}: pitch must be smaller than nominal_diameter")
+        if not 0 <= fit_clearance < nominal_diameter / 4:
+            raise ContactError(f"{self.name}: fit_clearance must be in [0, nominal_diameter/4)")
+        self.peg_part, self.hole_part = screw_part, hole_part
+        self.screw_frame, self.hole_frame = screw_frame, hole_frame
+        self.d, self.pitch, self.engagement_length = float(nominal_diameter), float(pitch), float(engagement_length)
+        self.thread_start = float(thread_start)  # tightening angle (rad) at which the two thread starts meet
+        self.r_pitch = (self.d - 0.6495 * self.pitch) / 2.0  # ISO pitch diameter d2 = d − 0.6495 P
+        self.lead_angle = math.atan(self.pitch / (2.0 * math.pi * self.r_pitch))
+        self.flank_half_angle = float(flank_half_angle)
+        self.cross_thread_tolerance = float(cross_thread_tolerance)
+        self.cross_thread_stiffness_ratio = float(cross_thread_stiffness_ratio)
+        self.head_radius = float(head_radius) if head_radius is not None else self.d
+        depth = float(hole_depth) if hole_depth is not None else self.engagement_length + 3.0 * self.pitch
+        self._flip_screw, self._flip_hole = not screw_z_out_of_tip, not hole_z_out_of_hole
+        self.bore = PegInHole(screw_part, screw_frame, hole_part, hole_frame, peg_radius=self.d / 2 - fit_clearance / 2,
+                              hole_radius=self.d / 2, hole_depth=depth, hole_chamfer=min(self.pitch / 2, depth / 4),
+                              peg_chamfer=min(self.pitch / 2, self.d / 8), peg_length=2.0 * depth,
+                              peg_z_out_of_tip=screw_z_out_of_tip, hole_z_out_of_hole=hole_z_out_of_hole,
+                              name=f"{self.name}.bore")
+        ang = np.array([0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0])
+        self._cos, self._sin = np.cos(ang), np.sin(ang)
+        self.T_screw_part_frame: np.ndarray | None = None
+        self.T_hole_part_frame: np.ndarray | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the turn count and the engagement (a fresh placement)."""
+        self._turns: float | None = None     # unwrapped tightening angle, turns
+        self._m: int | None = None
+        self._engaged_at: float | None = None  # tip depth at engagement
+        self.cross_threaded = False
+
+    def bind(self, world: WorldModel) -> None:
+        self.bore.bind(world)
+        Ts = frame_in_part(world, self.peg_part, self.screw_frame, f"{self.name}.screw_frame")
+        Th = frame_in_part(world, self.hole_part, self.hole_frame, f"{self.name}.hole_frame")
+        self.T_screw_part_frame = Ts @ FLIP_Z if self._flip_screw else Ts
+        self.T_hole_part_frame = Th @ FLIP_Z if self._flip_hole else Th
+
+    # --- state --------------------------------------------------------------------------------
+    @property
+    def engaged(self) -> bool:
+        return self._engaged_at is not None
+
+    def flank_depth(self) -> float | None:
+        """Depth of the flank under the screw tip at the current turn (m), once a pose was seen."""
+        return None if self._turns is None or self._m is None else self.pitch * (self._turns - self._m)
+
+    def _update_turns(self, R: np.ndarray) -> float:
+        # Tightening (right hand) is a negative rotation about the hole's z (out of the hole).
+        raw = -math.atan2(R[1, 0], R[0, 0]) / (2.0 * math.pi) - self.thread_start / (2.0 * math.pi)
+        if self._turns is None:
+            self._turns = raw
+        else:
+            delta = raw - self._turns
+            self._turns += delta - round(delta)
+        return self._turns
+
+    def contacts(self, T_world_screw_part: np.ndarray, T_world_hole_part: np.ndarray) -> list[RawContact]:
+        out = list(self.bore.contacts(T_world_screw_part, T_world_hole_part))
+        T_hole = T_world_hole_part @ self.T_hole_part_frame
+        Rwh, pwh = T_hole[:3, :3], T_hole[:3, 3]
+        T = invert(T_hole) @ (T_world_screw_part @ self.T_screw_part_frame)
+        h = -T[2, 3]  # tip depth below the mouth
+        x = self._update_turns(T[:3, :3])
+        P = self.pitch
+        if self._m is None:
+            self._m = math.floor(x) + 1
+        flank = P * (x - self._m)
+        resting = h > flank - P / 4
+        if x < self._m - 1 or not resting and self._engaged_at is None:
+            self._m = math.floor(x) + 1  # on the top ramp: a reverse turn past the start drops a pitch
+            flank = P * (x - self._m)
+        if self._engaged_at is None and x >= self._m and resting:
+            self._engaged_at = h
+            tilt = math.acos(max(-1.0, min(1.0, -T[2, 2])))
+            self.cross_threaded = tilt > self.cross_thread_tolerance
+        if self._engaged_at is not None and flank < -P / 2:
+            self._engaged_at, self.cross_threaded = None, False  # backed out of the thread
+
+        if h <= flank:
+            return out
+        # Flank contact at three points of the pitch circle (hole frame), along the helix normal.
+        lam, cz = self.lead_angle, math.cos(self.lead_angle)
+        depth_n = (h - flank) * cz
+        scale, mu_scale = 1.0 / 3.0, 1.0 / math.cos(self.flank_half_angle)
+        z = T[2, 3]
+        for i in range(3):
+            er = np.array([self._cos[i], self._sin[i], 0.0])
+            tighten = np.array([self._sin[i], -self._cos[i], 0.0])  # −z × e_r
+            point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
+            normal = np.array([0.0, 0.0, cz]) + math.sin(lam) * tighten
+            out.append(RawContact(Rwh @ point + pwh, Rwh @ normal, depth_n, (self.name, "flank", i),
+                                  f"{self.kind}:{self.name}/flank", scale, mu_scale))
+        if self.cross_threaded and self._engaged_at is not None and h > self._engaged_at:
+            squeeze = (h - self._engaged_at) * math.tan(self.cross_thread_tolerance) * self.cross_thread_stiffness_ratio
+            for i in range(3):
+                er = np.array([self._cos[i], self._sin[i], 0.0])
+                point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
+                out.append(RawContact(Rwh @ point + pwh, Rwh @ (-er), squeeze, (self.name, "cross", i),
+                                      f"{self.kind}:{self.name}/cross_thread", scale, mu_scale))
+        seat = h - self.engagement_length
+        if seat > 0:
+            for i in range(3):
+                point = np.array([self.head_radius * self._cos[i], self.head_radius * self._sin[i], 0.0])
+                out.append(RawContact(Rwh @ point + pwh, Rwh @ np.array([0.0, 0.0, 1.0]), seat,
+                                      (self.name, "seat", i), f"{self.kind}:{self.name}/head_seat", scale))
+        return out
