@@ -14,7 +14,7 @@ def _arbench_register_package():
     here = globals().get("__file__")
     candidates = [os.path.dirname(os.path.abspath(here))] if here else []
     candidates += [p for p in sys.path if isinstance(p, str)]
-    for folder in candidates:
+    for folder in map(os.path.normpath, candidates):
         if (os.path.isfile(os.path.join(folder, "InitGui.py"))
                 and os.path.isfile(os.path.join(folder, "gui", "view_providers.py"))
                 and os.path.isfile(os.path.join(folder, "__init__.py"))):

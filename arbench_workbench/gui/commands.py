@@ -129,7 +129,8 @@ class _TaskCommand(_Command):
         return selection.two_faces_on_two_parts(picks) is not None
 
     def pitch(self):
-        return None
+        """(accepted, pitch in mm or None) for a screw task."""
+        return True, None
 
     def run(self, doc, picks):
         pair = selection.two_faces_on_two_parts(picks)
@@ -138,8 +139,8 @@ class _TaskCommand(_Command):
         moving, fixed = pair
         kwargs = {}
         if self.kind == "screw":
-            pitch = self.pitch()
-            if pitch is None:
+            accepted, pitch = self.pitch()
+            if not accepted:
                 return None
             kwargs["pitch"] = pitch
         return _core().make_task(self.kind, moving.obj, moving.subname, fixed.obj, fixed.subname, **kwargs)
@@ -205,7 +206,7 @@ def frames_of(doc, part) -> list:
     for obj in doc.Objects:
         if selection.annotation_kind(obj) not in selection.FRAME_KINDS:
             continue
-        if any(getattr(obj, prop, None) is part for prop in ("Part", "Source", "Owner")) or part in obj.OutList:
+        if getattr(obj, "Part", None) == part:
             frames.append(obj)
     return frames
 
@@ -246,7 +247,8 @@ class ExportCommand(_Command):
         except Exception as exc:
             report_error(self.menu_text, exc)
             return
-        FreeCAD.Console.PrintMessage("ARBench: exported {} to {}\n".format(doc.Label, summary.get("path", path)))
+        FreeCAD.Console.PrintMessage("ARBench: exported {} ({} parts, {} tasks) to {}\n".format(
+            doc.Label, len(summary.get("parts", [])), len(summary.get("tasks", [])), path))
 
 
 class ValidateCommand(_Command):
@@ -256,7 +258,7 @@ class ValidateCommand(_Command):
     tooltip = "Check every frame and task (lost sub-elements, missing frames, bad tasks) and list every problem"
 
     def Activated(self):
-        from arbench_workbench.gui.panels import ProblemsDialog, problem_row
+        from arbench_workbench.gui.panels import ProblemsDialog, problem_row, run_dialog
 
         doc = FreeCAD.ActiveDocument
         if doc is None:
@@ -271,7 +273,7 @@ class ValidateCommand(_Command):
             write = FreeCAD.Console.PrintError if severity == "error" else FreeCAD.Console.PrintWarning
             write("ARBench: {} {}: {}\n".format(severity, name, message))
         FreeCAD.Console.PrintMessage("ARBench: validation found {} problem(s)\n".format(len(problems)))
-        ProblemsDialog(problems).exec_()
+        run_dialog(ProblemsDialog(problems))
 
 
 class SuggestTasksCommand(_Command):

@@ -5,14 +5,12 @@ find the open dialog, fill it in and accept it.
 """
 from __future__ import annotations
 
-import math
-
 import FreeCAD
 from PySide import QtCore, QtGui
 
-try:  # Qt5 keeps the widgets in QtGui through FreeCAD's shim; Qt6 through QtWidgets
+try:  # FreeCAD 0.20's PySide shim has the widgets in QtGui only; later shims also offer QtWidgets
     from PySide import QtWidgets
-except ImportError:  # pragma: no cover - FreeCAD's 0.20 shim has both, this is for odd builds
+except ImportError:
     QtWidgets = QtGui
 
 
@@ -130,6 +128,12 @@ def offset_of_placement(placement) -> list[float]:
     return [roll, pitch, yaw]
 
 
+def run_dialog(dialog) -> int:
+    """dialog.exec() (PySide6) or dialog.exec_() (PySide2, whose exec may be missing)."""
+    run = getattr(dialog, "exec", None) or dialog.exec_
+    return run()
+
+
 class _Dialog(QtWidgets.QDialog):
     def __init__(self, name: str, title: str):
         super().__init__(_main_window())
@@ -148,22 +152,28 @@ class _Dialog(QtWidgets.QDialog):
 class PitchDialog(_Dialog):
     """Asks the thread pitch of a Screw task (threads are rarely modelled, so the user says it)."""
 
-    def __init__(self, default_mm: float = 1.25):
+    ISO_COARSE = 0.0  # the spin box's minimum, shown as text: let the core take the ISO coarse pitch
+
+    def __init__(self, default_mm: float = ISO_COARSE):
         super().__init__("ARBench_PitchDialog", "ARBench: screw task")
-        self.layout_.addWidget(QtWidgets.QLabel("Thread pitch of the screw:"))
-        self.pitch = _spin(0.01, 20.0, default_mm, 3, " mm")
+        self.layout_.addWidget(QtWidgets.QLabel("Thread pitch of the screw (mm per turn):"))
+        self.pitch = _spin(self.ISO_COARSE, 20.0, default_mm, 3, " mm")
+        self.pitch.setSpecialValueText("ISO coarse, from the diameter")
         self.layout_.addWidget(self.pitch)
         self.add_buttons()
 
     def ask(self):
-        """The pitch in mm, or None when cancelled."""
-        return self.pitch.value() if self.exec_() == QtWidgets.QDialog.Accepted else None
+        """(True, pitch in mm or None for ISO coarse), or (False, None) when cancelled."""
+        if run_dialog(self) != QtWidgets.QDialog.Accepted:
+            return False, None
+        value = self.pitch.value()
+        return True, (None if value <= self.ISO_COARSE else value)
 
 
 class SymmetryDialog(_Dialog):
     """Asks the kind of symmetry (axisymmetric or n-fold), its order, and the frame whose z is the axis."""
 
-    KINDS = (("axisymmetric", "Axisymmetric about the frame's z axis"), ("nfold", "n-fold about the frame's z axis"))
+    KINDS = (("axisymmetric", "Axisymmetric about the frame's z axis"), ("n_fold", "n-fold about the frame's z axis"))
 
     def __init__(self, part, frames, chosen=None):
         super().__init__("ARBench_SymmetryDialog", "ARBench: symmetry of " + part.Label)
@@ -181,7 +191,7 @@ class SymmetryDialog(_Dialog):
             self.frame.addItem(f.Label, f.Name)
         if chosen is not None and chosen in self.frames:
             self.frame.setCurrentIndex(1 + self.frames.index(chosen))
-        self.kind.currentIndexChanged.connect(lambda *_: self.order.setEnabled(self.kind_key() == "nfold"))
+        self.kind.currentIndexChanged.connect(lambda *_: self.order.setEnabled(self.kind_key() == "n_fold"))
         self.order.setEnabled(False)
         form.addRow("kind", self.kind)
         form.addRow("order n", self.order)
@@ -194,11 +204,11 @@ class SymmetryDialog(_Dialog):
 
     def ask(self):
         """(kind, frame or None, order or None), or None when cancelled."""
-        if self.exec_() != QtWidgets.QDialog.Accepted:
+        if run_dialog(self) != QtWidgets.QDialog.Accepted:
             return None
         index = self.frame.currentIndex()
         frame = self.frames[index - 1] if index > 0 else None
-        order = self.order.value() if self.kind_key() == "nfold" else None
+        order = self.order.value() if self.kind_key() == "n_fold" else None
         return self.kind_key(), frame, order
 
 
@@ -232,6 +242,8 @@ def _label(obj) -> str:
 
 
 def suggestion_text(s) -> str:
+    if hasattr(s, "describe"):
+        return s.describe()
     clearance = getattr(s, "clearance", None)
     clearance_text = "{:.3f} mm".format(clearance) if isinstance(clearance, (int, float)) else "?"
     return "{} {}  into  {} {}   (diametral clearance {})".format(
@@ -262,7 +274,7 @@ class SuggestionsDialog(_Dialog):
 
     def ask(self):
         """The ticked suggestions, or None when cancelled."""
-        return self.chosen() if self.exec_() == QtWidgets.QDialog.Accepted else None
+        return self.chosen() if run_dialog(self) == QtWidgets.QDialog.Accepted else None
 
 
 def ask_export_target(document_name: str):
@@ -274,7 +286,7 @@ def ask_export_target(document_name: str):
     folder = box.addButton("Folder…", QtWidgets.QMessageBox.AcceptRole)
     archive = box.addButton(".zip file…", QtWidgets.QMessageBox.AcceptRole)
     box.addButton(QtWidgets.QMessageBox.Cancel)
-    box.exec_()
+    run_dialog(box)
     if box.clickedButton() is folder:
         path = QtWidgets.QFileDialog.getExistingDirectory(_main_window(), "Export assembly package into folder")
         return (path, False) if path else None
@@ -285,7 +297,3 @@ def ask_export_target(document_name: str):
             return None
         return (path if path.lower().endswith(".zip") else path + ".zip"), True
     return None
-
-
-def deg(rad: float) -> float:
-    return math.degrees(rad)

@@ -65,6 +65,10 @@ def is_part(obj) -> bool:
     return annotation_kind(obj) is None
 
 
+def _key(obj) -> tuple[str, str]:
+    return obj.Document.Name, obj.Name
+
+
 def element_type(subname: str) -> str:
     """'Vertex', 'Edge', 'Face' or '' for the last element of a (possibly dotted) sub-element name."""
     leaf = subname.rsplit(".", 1)[-1]
@@ -76,7 +80,7 @@ def element_type(subname: str) -> str:
 
 def one_part(picks: list[Pick]):
     """The single part the picks are on (sub-elements allowed), or None."""
-    objects = {id(p.obj): p.obj for p in picks}
+    objects = {_key(p.obj): p.obj for p in picks}
     if len(objects) != 1:
         return None
     (obj,) = objects.values()
@@ -96,7 +100,7 @@ def two_faces_on_two_parts(picks: list[Pick]) -> Optional[tuple[Pick, Pick]]:
     if len(picks) != 2:
         return None
     moving, fixed = picks
-    if moving.obj is fixed.obj:
+    if _key(moving.obj) == _key(fixed.obj):
         return None
     if not all(element_type(p.subname) == "Face" and is_part(p.obj) for p in picks):
         return None
@@ -107,7 +111,7 @@ def part_and_optional_frame(picks: list[Pick]):
     """(part, frame or None) for a symmetry: one part, plus at most one frame object, or None."""
     frames = [p.obj for p in picks if annotation_kind(p.obj) in FRAME_KINDS]
     others = [p for p in picks if annotation_kind(p.obj) is None]
-    if len({id(f) for f in frames}) > 1:
+    if len({_key(f) for f in frames}) > 1:
         return None
     part = one_part(others)
     if part is None:
@@ -117,7 +121,7 @@ def part_and_optional_frame(picks: list[Pick]):
 
 def one_frame(picks: list[Pick]):
     """The single frame object picked (whole object, no sub-element), or None."""
-    objects = {id(p.obj): p.obj for p in picks}
+    objects = {_key(p.obj): p.obj for p in picks}
     if len(objects) != 1:
         return None
     (obj,) = objects.values()

@@ -171,7 +171,9 @@ class ViewProviderFrame(_ViewProviderBase):
             cone_at.translation.setValue([t * 0.9 for t in tip])
             sep.addChild(cone_at)
             if axis_turn is not None:
-                sep.addChild(coin.SoRotation(coin.SbRotation(axis_turn, angle)))
+                turn = coin.SoRotation()
+                turn.rotation.setValue(coin.SbRotation(axis_turn, angle))
+                sep.addChild(turn)
             cone = coin.SoCone()
             cone.height = 0.2
             cone.bottomRadius = 0.06

@@ -27,7 +27,7 @@ WORKBENCH_DIR_NAME = "ARBench"
 WORKBENCH_SOURCE = Path(__file__).resolve().parents[2] / "arbench_workbench"
 _FREECADCMD_NAMES = ("freecadcmd", "FreeCADCmd", "freecadcmd-daily")
 _COPY_IGNORE = shutil.ignore_patterns("__pycache__", "*.pyc", ".pytest_cache")
-_PROBE = "import FreeCAD; print('ARBENCH_UAD=' + FreeCAD.getUserAppDataDir()); print('ARBENCH_VER=' + '.'.join(FreeCAD.Version()[:2]))"
+_PROBE = "import FreeCAD; print('ARBENCH_UAD=' + FreeCAD.getUserAppDataDir())"
 
 
 class InstallError(RuntimeError):
@@ -64,7 +64,7 @@ def install(mod_dir: Path, *, copy: bool = False, source: Path = WORKBENCH_SOURC
     mod_dir = mod_dir.expanduser()
     mod_dir.mkdir(parents=True, exist_ok=True)
     target = mod_dir / WORKBENCH_DIR_NAME
-    if target.resolve() == source:
+    if not copy and target.is_symlink() and target.resolve() == source:
         return target  # already linked here
     if target.exists() and not target.is_symlink() and not (target / "InitGui.py").is_file():
         raise InstallError(f"{target} exists and is not an ARBench install; move it away first")
@@ -90,19 +90,21 @@ def _remove(path: Path) -> None:
         shutil.rmtree(path)
 
 
-def default_mod_dir(freecadcmd: str | None = None) -> Path:
-    """FreeCAD's user Mod folder: asked from freecadcmd, else derived from the platform's rules."""
+def default_mod_dir(freecadcmd: str | None = None, *, env: dict[str, str] | None = None) -> Path:
+    """FreeCAD's user Mod folder (for the environment `env`, default ours): asked from freecadcmd, else
+    derived from the platform's rules."""
     exe = freecadcmd or next((found for n in _FREECADCMD_NAMES if (found := shutil.which(n))), None)
     if exe is not None:
-        asked = _ask_freecad(exe)
+        asked = _ask_freecad(exe, env)
         if asked is not None:
             return asked
-    return fallback_mod_dir(version=None)
+    return fallback_mod_dir(version=None, env=env)
 
 
-def _ask_freecad(exe: str) -> Path | None:
+def _ask_freecad(exe: str, env: dict[str, str] | None) -> Path | None:
     try:
-        out = subprocess.run([exe, "-c", _PROBE], capture_output=True, text=True, timeout=60, check=False).stdout
+        out = subprocess.run([exe, "-c", _PROBE], capture_output=True, text=True, timeout=60, check=False,
+                             env=env, cwd=tempfile.gettempdir()).stdout
     except (OSError, subprocess.TimeoutExpired):
         return None
     match = re.search(r"^ARBENCH_UAD=(.+)$", out, re.MULTILINE)

@@ -1,0 +1,186 @@
+"""The ARBench workbench in FreeCAD's real GUI, under Xvfb, installed by `arbench install-workbench`.
+
+One FreeCAD session (gui_session.FCMacro) drives the workbench like a user and reports what it saw;
+each test checks one part of that report.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import missing
+from tests.workbench_gui.runner import run_gui_macro
+
+pytestmark = pytest.mark.freecad
+
+SELECTION_COMMANDS = ["ARBench_PartFrame", "ARBench_FeatureFrame", "ARBench_GraspFrame", "ARBench_EditFrame",
+                      "ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask", "ARBench_Symmetry"]
+DOCUMENT_COMMANDS = ["ARBench_SuggestTasks", "ARBench_Validate", "ARBench_Export"]
+ALL_COMMANDS = SELECTION_COMMANDS + DOCUMENT_COMMANDS
+TASKS = ["ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask"]
+
+
+@pytest.fixture(scope="module")
+def gui(freecad, xvfb_run, tmp_path_factory) -> dict:
+    exe = shutil.which("freecad") or shutil.which("FreeCAD")
+    if exe is None:
+        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
+    work = tmp_path_factory.mktemp("gui")
+    return run_gui_macro(xvfb_run, work, copy=True, screenshot=work / "shot.png", freecad_exe=exe)
+
+
+def steps(gui: dict, name: str):
+    assert name not in gui["errors"], gui["errors"][name]
+    assert name in gui["steps"], "step {} did not run; errors: {}".format(name, gui["errors"])
+    return gui["steps"][name]
+
+
+def expect(states: dict, active: list[str]) -> None:
+    """Exactly the commands in `active` are active."""
+    assert sorted(n for n, on in states.items() if on) == sorted(active), states
+
+
+def test_session_ran_without_errors(gui):
+    assert gui["errors"] == {}, "\n".join("{}:\n{}".format(k, v) for k, v in gui["errors"].items())
+
+
+def test_no_python_errors_in_freecads_output(gui):
+    # view provider and command faults are only printed by FreeCAD, never raised into the macro
+    assert "Traceback" not in gui["freecad_output"], gui["freecad_output"]
+
+
+def test_workbench_is_loaded_from_the_installed_mod_folder(gui):
+    wb = steps(gui, "workbench")
+    installed = Path(gui["installed_at"])
+    assert installed.name == "ARBench" and installed.parent.name == "Mod"
+    assert Path(wb["user_app_data"], "Mod", "ARBench") == installed
+    assert [Path(p) for p in wb["package_path"]] == [installed]  # the copy, not the checkout
+    assert "ARBenchWorkbench" in wb["workbenches"]
+    assert wb["active"] == "ARBenchWorkbench"
+
+
+def test_every_command_is_registered_in_toolbar_and_menu_with_icon_and_tooltip(gui):
+    wb = steps(gui, "workbench")
+    assert sorted(wb["commands"]) == sorted(ALL_COMMANDS)
+    assert "ARBench" in wb["menus"]
+    in_toolbars = sum(len(actions) for actions in wb["toolbars"].values())
+    assert in_toolbars == len(ALL_COMMANDS), wb["toolbars"]
+    for name, res in wb["resources"].items():
+        assert res["pixmap"] and Path(res["pixmap"]).is_file(), (name, res)
+        assert res["pixmap"].endswith(".svg") and Path(res["pixmap"]).read_text().lstrip().startswith("<svg")
+        assert res["toolTip"] and res["menuText"], (name, res)
+
+
+def test_nothing_is_active_without_a_document(gui):
+    expect(steps(gui, "no_document"), [])
+
+
+def test_only_document_commands_are_active_without_a_selection(gui):
+    expect(steps(gui, "document_without_selection"), DOCUMENT_COMMANDS)
+
+
+def test_selection_commands_are_active_exactly_when_the_selection_fits(gui):
+    sel = steps(gui, "selections")
+    one_part = ["ARBench_PartFrame", "ARBench_Symmetry"]
+    element = one_part + ["ARBench_FeatureFrame", "ARBench_GraspFrame"]
+    expect(sel["one_face"], element + DOCUMENT_COMMANDS)
+    expect(sel["one_edge"], element + DOCUMENT_COMMANDS)
+    expect(sel["whole_part"], one_part + DOCUMENT_COMMANDS)
+    expect(sel["two_faces_two_parts"], TASKS + DOCUMENT_COMMANDS)
+    expect(sel["two_faces_one_part"], one_part + DOCUMENT_COMMANDS)
+    expect(sel["face_and_edge"], DOCUMENT_COMMANDS)
+
+
+def test_feature_frame_on_a_selected_face_through_the_gui(gui):
+    ff = steps(gui, "feature_frame_through_gui")
+    assert len(ff["created"]) == 1
+    frame = ff["frame"]
+    assert frame["kind"] == "feature_frame"
+    assert frame["is_frame_vp"] and frame["view_provider"] == "ViewProviderFrame"
+    assert frame["icon"].endswith("FeatureFrame.svg")
+    assert frame["base"] == pytest.approx([30.0, 30.0, 45.0], abs=1e-6)  # centre of the peg's top face
+    assert frame["z"] == pytest.approx([0.0, 0.0, 1.0], abs=1e-9)  # outward normal
+    assert frame["drawn_translation"] == pytest.approx(frame["base"], abs=1e-4)
+    assert frame["line_sets"] == 3 and frame["cones"] == 3  # x, y, z with arrow heads
+    assert frame["in_scene"] == 3 and frame["visible"]  # and they are in the 3D view's scene graph
+
+
+def test_frame_offset_panel_edits_the_offset(gui):
+    ff = steps(gui, "feature_frame_through_gui")
+    assert ff["dialog_open"] and ff["panel_found"] and ff["panel_fields"] == 7
+    assert ff["ok_button_found"] and not ff["dialog_open_after_ok"]
+    assert ff["offset"]["base"] == pytest.approx([0.0, 0.0, 5.0], abs=1e-6)
+    assert ff["offset"]["ypr"] == pytest.approx([90.0, 0.0, 0.0], abs=1e-6)
+    after = ff["after_offset"]
+    assert after["base"] == pytest.approx([30.0, 30.0, 50.0], abs=1e-6)  # 5 mm along the frame's z
+    assert after["drawn_translation"] == pytest.approx([30.0, 30.0, 50.0], abs=1e-4)
+    assert after["drawn_scale"] == pytest.approx([33.0, 33.0, 33.0])
+    expect(ff["states_with_frame_selected"], ["ARBench_EditFrame"] + DOCUMENT_COMMANDS)
+
+
+def test_insert_task_through_the_gui_draws_task_and_frames(gui):
+    it = steps(gui, "insert_task_through_gui")
+    assert len(it["tasks"]) == 1, it
+    task = it["tasks"][0]
+    assert task["is_task_vp"] and task["icon"].endswith("InsertTask.svg")
+    assert task["moving_frame"] and task["fixed_frame"] and task["task_frame"]
+    assert set(task["frame_view_providers"].values()) == {"ViewProviderFrame"}
+    assert task["drawn_from"] is not None and task["drawn_to"] is not None
+
+
+def test_a_refused_task_is_shown_to_the_user(gui):
+    refused = steps(gui, "refused_task_is_shown")
+    box = refused["message_box"]
+    assert box, "no message box appeared"
+    assert "coaxial" in box["text"].lower(), box
+    assert "Insert task" in box["title"]
+    assert refused["created"] == []  # the transaction was aborted
+
+
+def test_screw_task_asks_for_the_pitch(gui):
+    screw = steps(gui, "screw_task_asks_pitch")
+    assert screw["dialog"] == "ARBench_PitchDialog"
+    # Either the core made the task with the pitch typed in, or it said why not, to the user.
+    if screw["created_tasks"]:
+        assert screw["pitches"] == [pytest.approx(1.5)]
+    else:
+        assert screw.get("error"), screw
+
+
+def test_validate_lists_every_problem(gui):
+    val = steps(gui, "validate_lists_problems")
+    assert val["dialog"] == "ARBench_ProblemsDialog"
+    assert len(val["rows"]) == len(val["core_problems"])
+    for row, problem in zip(val["rows"], val["core_problems"]):
+        assert row[2] in problem
+
+
+def test_suggest_tasks_lists_the_coaxial_pair_with_its_clearance(gui):
+    sug = steps(gui, "suggest_tasks_offers_pairs")
+    assert sug["dialog"] == "ARBench_SuggestionsDialog"
+    pairs = [i for i in sug["items"] if "Peg" in i and "Plate" in i and "StrayPeg" not in i]
+    assert len(pairs) == 1, sug["items"]
+    assert "0.100 mm" in pairs[0]
+
+
+def test_a_stale_frame_is_drawn_differently(gui):
+    stale = steps(gui, "stale_frame_is_drawn_differently")
+    assert stale["stale"]["pattern"] != stale["solid_pattern"]
+    assert stale["stale"]["label"].endswith("(stale)")
+
+
+def test_view_providers_come_back_when_the_document_is_reopened(gui):
+    reopened = steps(gui, "save_and_reopen")
+    assert reopened, "no ARBench objects after reopening"
+    assert set(reopened.values()) <= {"ViewProviderFrame", "ViewProviderTask", "ViewProviderSymmetry"}
+    assert "ViewProviderTask" in reopened.values()
+
+
+def test_screenshot_is_a_real_image(gui):
+    shot = steps(gui, "screenshot")
+    assert shot["saved"]
+    data = Path(shot["path"]).read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000  # a blank 1280x800 PNG is far smaller
