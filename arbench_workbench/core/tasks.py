@@ -1,0 +1,380 @@
+"""Insert, Place and Screw tasks: their geometric parameters, computed from the CAD, and their refusals.
+
+All computations use the assembled pose (each part at its Placement) in FreeCAD units (mm, rad);
+the export converts to SI. A selection that does not fit the task type raises `AnnotationError`
+with a message that names the parts and elements and says what is wrong.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import FreeCAD
+
+from arbench_workbench.core import frames as fr
+from arbench_workbench.core import geometry
+from arbench_workbench.core.errors import AnnotationError
+
+Vector = FreeCAD.Vector
+
+TASK_KINDS = ("insert", "place", "screw")
+ANGULAR_TOLERANCE = 1e-3  # rad: axes within this angle count as parallel
+DISTANCE_TOLERANCE = 0.01  # mm: axes closer than this count as coaxial, faces closer as touching
+ISO_COARSE_PITCH = {1.0: 0.25, 1.2: 0.25, 1.6: 0.35, 2.0: 0.4, 2.5: 0.45, 3.0: 0.5, 4.0: 0.7, 5.0: 0.8, 6.0: 1.0,
+                    8.0: 1.25, 10.0: 1.5, 12.0: 1.75, 14.0: 2.0, 16.0: 2.0, 20.0: 2.5, 24.0: 3.0, 30.0: 3.5,
+                    36.0: 4.0}
+SCREW_HOLE_SLACK = 1.05  # a hole more than 5 % wider than the shank is a clearance hole, not a thread
+
+PARAMETER_PROPERTIES = {
+    # name: (group, doc) -- all computed, shown read-only; lengths in mm
+    "PegDiameter": ("Insert", "peg diameter, mm"),
+    "HoleDiameter": ("Insert", "hole diameter, mm"),
+    "Clearance": ("Insert", "diametral clearance, hole minus peg, mm"),
+    "InsertionLength": ("Insert", "axial overlap of peg and hole when assembled, mm"),
+    "PegChamfer": ("Insert", "axial length of the chamfer at the peg's tip, mm"),
+    "HoleChamfer": ("Insert", "axial length of the chamfer at the hole's mouth, mm"),
+    "ContactArea": ("Place", "contact area of the seat, mm^2"),
+    "LateralClearance": ("Place", "smallest diametral clearance of the pins or holes that guide it, mm (-1: none)"),
+    "NominalDiameter": ("Screw", "nominal thread diameter, mm"),
+    "EngagementLength": ("Screw", "axial thread engagement, mm"),
+}
+
+
+class Side:
+    """One selected element of a task, in the assembled pose (global coordinates, mm)."""
+
+    def __init__(self, part, subname: str):
+        self.part = part
+        self.subname = subname
+        self.shape = geometry.local_shape(part)
+        try:
+            self.prim = geometry.classify(self.shape, subname)
+        except ValueError as exc:
+            raise AnnotationError("part '{}': {}".format(part.Label, exc)) from exc
+        pl = part.Placement
+        self.placement = pl
+        p = self.prim
+        self.axis = pl.Rotation.multVec(p.axis) if p.axis is not None else None
+        self.origin = pl.multVec(p.center) if p.center is not None else None
+        self.normal = pl.Rotation.multVec(p.normal) if p.normal is not None else None
+        self.z = pl.Rotation.multVec(p.pose.Rotation.multVec(Vector(0, 0, 1)))
+
+    @property
+    def label(self) -> str:
+        return "'{}'.{}".format(self.part.Label, self.subname)
+
+    def outward(self, end: str) -> Vector:
+        """The global axis direction pointing out of the face at end 'lo' or 'hi'."""
+        return -self.axis if end == "lo" else self.axis
+
+    def interval_along(self, origin: Vector, u: Vector, extend_chamfers: bool = False) -> tuple:
+        lo, hi = self.prim.axial_range
+        if extend_chamfers:
+            lo -= self.prim.end_chamfers.get("lo", 0.0)
+            hi += self.prim.end_chamfers.get("hi", 0.0)
+        ts = sorted((self.origin + self.axis * t - origin).dot(u) for t in (lo, hi))
+        return ts[0], ts[1]
+
+
+def _require(side: Side, types: tuple, hole: Optional[bool], what: str, task: str) -> None:
+    p = side.prim
+    if p.type not in types:
+        raise AnnotationError("{} is a {}; a {} task needs {} there".format(side.label, p.type, task, what))
+    if hole is not None and p.hole != hole:
+        raise AnnotationError("{} is a {}, not {}".format(side.label, "hole" if p.hole else "peg", what))
+
+
+def _check_coaxial(a: Side, b: Side, angular_tolerance: float, distance_tolerance: float) -> None:
+    cos = min(1.0, abs(geometry.unit(a.axis).dot(geometry.unit(b.axis))))
+    angle = math.acos(cos)
+    if angle > angular_tolerance:
+        raise AnnotationError("the axes of {} and {} are not coaxial: they are {:.3f} deg apart (tolerance {:.3f} deg)"
+                              .format(a.label, b.label, math.degrees(angle), math.degrees(angular_tolerance)))
+    d = a.origin - b.origin
+    u = geometry.unit(b.axis)
+    offset = (d - u * d.dot(u)).Length
+    if offset > distance_tolerance:
+        raise AnnotationError("the axes of {} and {} are not coaxial: they are {:.4f} mm apart (tolerance {:.4f} mm)"
+                              .format(a.label, b.label, offset, distance_tolerance))
+
+
+def _check_parts(moving_part, fixed_part) -> None:
+    if moving_part is None or fixed_part is None:
+        raise AnnotationError("a task needs a moving part and a fixed part")
+    if moving_part == fixed_part:
+        raise AnnotationError("the faces belong to the same part '{}'; a task joins two parts".format(moving_part.Label))
+
+
+def _direction(peg: Side, hole: Side) -> Vector:
+    """The direction the peg travels into the hole: into the hole, along its axis."""
+    mouth_out = hole.outward(hole.prim.open_end)
+    tip_out = peg.outward(peg.prim.open_end)
+    if hole.prim.open_end_rule == "material":  # a blind hole knows where its mouth is
+        return geometry.unit(-mouth_out)
+    if peg.prim.open_end_rule == "material":
+        return geometry.unit(tip_out)
+    return geometry.unit(-mouth_out)
+
+
+def _leading_end(side: Side, direction: Vector) -> str:
+    return "lo" if side.outward("lo").dot(direction) > 0 else "hi"
+
+
+def insert_parameters(moving: Side, fixed: Side, *, angular_tolerance: float = ANGULAR_TOLERANCE,
+                      distance_tolerance: float = DISTANCE_TOLERANCE) -> dict:
+    _require(moving, ("cylinder",), False, "a cylindrical peg face", "Insert")
+    _require(fixed, ("cylinder",), True, "a cylindrical hole face", "Insert")
+    _check_coaxial(moving, fixed, angular_tolerance, distance_tolerance)
+    d, D = 2 * moving.prim.radius, 2 * fixed.prim.radius
+    if d > D:
+        raise AnnotationError("the peg {} (diameter {:.4f} mm) is larger than the hole {} (diameter {:.4f} mm)"
+                              .format(moving.label, d, fixed.label, D))
+    direction = _direction(moving, fixed)
+    u = direction
+    peg_lo, peg_hi = moving.interval_along(fixed.origin, u, extend_chamfers=True)
+    hole_lo, hole_hi = fixed.interval_along(fixed.origin, u)
+    overlap = min(peg_hi, hole_hi) - max(peg_lo, hole_lo)
+    if overlap <= 1e-6:
+        raise AnnotationError("the peg {} and the hole {} do not overlap along their axis in the assembled pose"
+                              .format(moving.label, fixed.label))
+    peg_end = _leading_end(moving, direction)
+    hole_end = _leading_end(fixed, -direction)
+    return {
+        "PegDiameter": d, "HoleDiameter": D, "Clearance": D - d, "InsertionLength": overlap,
+        "PegChamfer": moving.prim.end_chamfers.get(peg_end, 0.0),
+        "HoleChamfer": fixed.prim.end_chamfers.get(hole_end, 0.0),
+        "AssemblyDirection": direction,
+    }
+
+
+def place_parameters(moving: Side, fixed: Side, parts: list, *, angular_tolerance: float = ANGULAR_TOLERANCE,
+                     distance_tolerance: float = DISTANCE_TOLERANCE) -> dict:
+    _require(moving, ("plane",), None, "a planar face", "Place")
+    _require(fixed, ("plane",), None, "a planar seat face", "Place")
+    cos = moving.normal.dot(fixed.normal)
+    angle = math.acos(max(-1.0, min(1.0, -cos)))
+    if angle > angular_tolerance:
+        raise AnnotationError("the faces {} and {} do not face each other: their normals are {:.3f} deg from "
+                              "opposite (tolerance {:.3f} deg)".format(moving.label, fixed.label, math.degrees(angle),
+                                                                       math.degrees(angular_tolerance)))
+    gap = (moving.origin - fixed.origin).dot(fixed.normal)
+    if abs(gap) > distance_tolerance:
+        raise AnnotationError("the faces {} and {} are not in contact in the assembled pose: they are {:.4f} mm apart"
+                              .format(moving.label, fixed.label, abs(gap)))
+    face_m = moving.part.Shape.getElement(moving.subname)
+    face_f = fixed.part.Shape.getElement(fixed.subname)
+    area = face_m.common(face_f).Area
+    if area <= 1e-9:
+        raise AnnotationError("the faces {} and {} do not overlap: their contact area is zero"
+                              .format(moving.label, fixed.label))
+    lateral = guide_clearance(moving.part, fixed.normal, parts, angular_tolerance, distance_tolerance)
+    return {"SeatNormal": geometry.unit(fixed.normal), "ContactArea": area,
+            "LateralClearance": -1.0 if lateral is None else lateral,
+            "AssemblyDirection": geometry.unit(-fixed.normal)}
+
+
+def axial_faces(part) -> list:
+    """Every cylindrical face of a part, as Sides in the assembled pose."""
+    shape = geometry.local_shape(part)
+    out = []
+    for name in geometry.element_names(shape, "Face"):
+        if geometry.get_element(shape, name).Surface.__class__.__name__ == "Cylinder":
+            out.append(Side(part, name))
+    return out
+
+
+def guide_clearance(moving_part, axis: Vector, parts: list, angular_tolerance: float,
+                    distance_tolerance: float) -> Optional[float]:
+    """The smallest diametral clearance of coaxial pin/hole pairs between the moving part and the others,
+    with axes along `axis`, that overlap in the assembled pose (None when nothing guides it)."""
+    mine = [s for s in axial_faces(moving_part) if geometry.parallel(s.axis, axis, 1 - math.cos(angular_tolerance))]
+    best = None
+    for other in parts:
+        if other == moving_part:
+            continue
+        for theirs in axial_faces(other):
+            for a in mine:
+                if a.prim.hole == theirs.prim.hole:
+                    continue
+                hole, peg = (a, theirs) if a.prim.hole else (theirs, a)
+                try:
+                    _check_coaxial(peg, hole, angular_tolerance, distance_tolerance)
+                except AnnotationError:
+                    continue
+                u = geometry.unit(hole.axis)
+                p_lo, p_hi = peg.interval_along(hole.origin, u)
+                h_lo, h_hi = hole.interval_along(hole.origin, u)
+                if min(p_hi, h_hi) - max(p_lo, h_lo) <= 1e-6 or peg.prim.radius > hole.prim.radius:
+                    continue
+                c = 2 * (hole.prim.radius - peg.prim.radius)
+                best = c if best is None else min(best, c)
+    return best
+
+
+def screw_parameters(moving: Side, fixed: Side, pitch: Optional[float], *,
+                     angular_tolerance: float = ANGULAR_TOLERANCE, distance_tolerance: float = DISTANCE_TOLERANCE) -> dict:
+    _require(moving, ("cylinder",), False, "a cylindrical screw shank face", "Screw")
+    _require(fixed, ("cylinder",), True, "a cylindrical threaded hole face", "Screw")
+    _check_coaxial(moving, fixed, angular_tolerance, distance_tolerance)
+    d, D = 2 * moving.prim.radius, 2 * fixed.prim.radius
+    if D > d * SCREW_HOLE_SLACK:
+        raise AnnotationError("the hole {} (diameter {:.3f} mm) is a clearance hole for the shank {} (diameter "
+                              "{:.3f} mm), not a threaded hole".format(fixed.label, D, moving.label, d))
+    nominal = max(d, D)  # a threaded hole is modelled at its nominal size, or at its minor diameter
+    if pitch is None or pitch <= 0:
+        pitch = ISO_COARSE_PITCH.get(round(nominal, 1))
+        if pitch is None:
+            raise AnnotationError("set the Pitch of the screw {} (diameter {:.3f} mm is no ISO coarse size)"
+                                  .format(moving.label, nominal))
+    direction = _direction(moving, fixed)
+    s_lo, s_hi = moving.interval_along(fixed.origin, direction, extend_chamfers=True)
+    h_lo, h_hi = fixed.interval_along(fixed.origin, direction)
+    engagement = min(s_hi, h_hi) - max(s_lo, h_lo)
+    if engagement <= 1e-6:
+        raise AnnotationError("the screw {} does not reach into the threaded hole {} in the assembled pose"
+                              .format(moving.label, fixed.label))
+    return {"NominalDiameter": nominal, "Pitch": float(pitch), "EngagementLength": engagement,
+            "AssemblyDirection": direction}
+
+
+def compute(kind: str, moving_part, moving_subname: str, fixed_part, fixed_subname: str, *, pitch=None,
+            parts=None, angular_tolerance: float = ANGULAR_TOLERANCE,
+            distance_tolerance: float = DISTANCE_TOLERANCE) -> dict:
+    """The task's parameters (mm, global directions) or an AnnotationError saying why the faces don't fit."""
+    if kind not in TASK_KINDS:
+        raise AnnotationError("task type must be one of {}, got '{}'".format(", ".join(TASK_KINDS), kind))
+    _check_parts(moving_part, fixed_part)
+    moving, fixed = Side(moving_part, moving_subname), Side(fixed_part, fixed_subname)
+    tol = dict(angular_tolerance=angular_tolerance, distance_tolerance=distance_tolerance)
+    if kind == "insert":
+        return insert_parameters(moving, fixed, **tol)
+    if kind == "place":
+        return place_parameters(moving, fixed, parts if parts is not None else assembly_parts(moving_part.Document),
+                                **tol)
+    return screw_parameters(moving, fixed, pitch, **tol)
+
+
+def assembly_parts(doc) -> list:
+    """The parts of the assembly: the top-level solid objects (not consumed by another shape feature)."""
+    out = []
+    for o in doc.Objects:
+        if fr.arbench_kind(o) is not None or getattr(o, "Shape", None) is None or o.Shape.isNull():
+            continue
+        if not o.Shape.Solids:
+            continue
+        consumers = [i for i in o.InList if fr.arbench_kind(i) is None and getattr(i, "Shape", None) is not None]
+        if not consumers:
+            out.append(o)
+    return out
+
+
+# --- the Task document object ---------------------------------------------------------------------
+
+class TaskProxy(fr._Proxy):
+    def execute(self, obj):
+        update_task(obj)
+
+    def onDocumentRestored(self, obj):
+        obj.Proxy = self
+
+
+def update_task(obj) -> Optional[str]:
+    """Recompute a task's parameters from its frames; returns (and stores in Problem) why it fails, if it does."""
+    mf, ff = obj.MovingFrame, obj.FixedFrame
+    if mf is None or ff is None or mf.Part is None or ff.Part is None:
+        obj.Problem = "its moving or fixed frame was deleted"
+        return obj.Problem
+    if mf.Stale or ff.Stale:
+        obj.Problem = "its frame '{}' lost its element".format((mf if mf.Stale else ff).Label)
+        return obj.Problem
+    try:
+        values = compute(obj.TaskType, mf.Part, mf.SubElement, ff.Part, ff.SubElement,
+                         pitch=obj.Pitch if obj.Pitch > 0 else None,
+                         angular_tolerance=obj.AngularTolerance, distance_tolerance=obj.DistanceTolerance)
+    except AnnotationError as exc:
+        obj.Problem = str(exc)
+        return obj.Problem
+    for key, value in values.items():
+        if key == "Pitch" and obj.Pitch > 0:
+            continue
+        setattr(obj, key, value)
+    obj.Problem = ""
+    tf = obj.TaskFrame
+    if tf is not None and tf.Part is not None:
+        local = tf.Part.Placement.Rotation.inverted().multVec(obj.AssemblyDirection)
+        if (tf.AlignZ - local).Length > 1e-9:
+            tf.AlignZ = local
+            fr.rebind_frame(tf)
+    return None
+
+
+def _add_task_properties(obj, kind: str) -> None:
+    add = fr._add
+    add(obj, "App::PropertyString", fr.KIND_PROPERTY, "ARBench", "kind of ARBench object", "task", hidden=True)
+    add(obj, "App::PropertyString", "TaskType", "Task", "insert, place or screw", kind, read_only=True)
+    add(obj, "App::PropertyLink", "MovingFrame", "Task", "feature frame on the moving part's face")
+    add(obj, "App::PropertyLink", "FixedFrame", "Task", "feature frame on the fixed part's face")
+    add(obj, "App::PropertyLink", "TaskFrame", "Task", "instantaneous task frame for force control")
+    add(obj, "App::PropertyLink", "GraspFrame", "Task", "where the gripper takes the moving part")
+    add(obj, "App::PropertyLinkList", "After", "Task", "tasks that must be done before this one (user precedence)")
+    add(obj, "App::PropertyFloat", "Pitch", "Screw", "thread pitch, mm per turn (0: ISO coarse)", 0.0)
+    add(obj, "App::PropertyFloat", "AngularTolerance", "Task", "coaxial / parallel tolerance, rad", ANGULAR_TOLERANCE)
+    add(obj, "App::PropertyFloat", "DistanceTolerance", "Task", "coaxial / contact tolerance, mm", DISTANCE_TOLERANCE)
+    add(obj, "App::PropertyVector", "AssemblyDirection", "Task", "unit direction the moving part travels, global",
+        read_only=True)
+    add(obj, "App::PropertyVector", "SeatNormal", "Place", "outward normal of the seat face, global", read_only=True)
+    add(obj, "App::PropertyString", "Problem", "Task", "why the task's faces no longer fit it", "", read_only=True)
+    for name, (group, doc) in PARAMETER_PROPERTIES.items():
+        add(obj, "App::PropertyFloat", name, group, doc, 0.0, read_only=True)
+
+
+def _reuse_or_make_frame(part, subname: str):
+    for o in fr.frames_of(part.Document, part, ("feature_frame",)):
+        if o.SubElement == subname and not o.Stale:
+            return o
+    return fr.make_feature_frame(part, subname, role="feature")
+
+
+def make_task(kind: str, moving_part, moving_subname: str, fixed_part, fixed_subname: str, *,
+              name: Optional[str] = None, pitch: Optional[float] = None, grasp=None,
+              angular_tolerance: float = ANGULAR_TOLERANCE, distance_tolerance: float = DISTANCE_TOLERANCE):
+    """Create an Insert, Place or Screw task between two faces; refuse faces that don't fit with a message."""
+    values = compute(kind, moving_part, moving_subname, fixed_part, fixed_subname, pitch=pitch,
+                     angular_tolerance=angular_tolerance, distance_tolerance=distance_tolerance)
+    doc = moving_part.Document
+    name = name or "{}_{}".format(kind, fr.object_name(moving_part))
+    moving_frame = _reuse_or_make_frame(moving_part, moving_subname)
+    fixed_frame = _reuse_or_make_frame(fixed_part, fixed_subname)
+    task_frame = fr.make_feature_frame(moving_part, moving_subname, role="task", name="{}_task".format(name))
+    if grasp is None:
+        grasps = fr.frames_of(doc, moving_part, ("grasp_frame",))
+        grasp = grasps[0] if grasps else None
+    elif fr.arbench_kind(grasp) != "grasp_frame" or grasp.Part != moving_part:
+        raise AnnotationError("'{}' is not a grasp frame of the moving part '{}'".format(
+            getattr(grasp, "Label", grasp), moving_part.Label))
+    obj = fr._new_object(doc, name, TaskProxy)
+    _add_task_properties(obj, kind)
+    obj.MovingFrame, obj.FixedFrame, obj.TaskFrame, obj.GraspFrame = moving_frame, fixed_frame, task_frame, grasp
+    obj.AngularTolerance, obj.DistanceTolerance = float(angular_tolerance), float(distance_tolerance)
+    if pitch is not None:
+        if pitch <= 0:
+            raise AnnotationError("the pitch of task '{}' must be positive, got {}".format(name, pitch))
+        obj.Pitch = float(pitch)
+    elif "Pitch" in values:
+        obj.Pitch = values["Pitch"]
+    problem = update_task(obj)
+    if problem:
+        raise AnnotationError(problem)
+    fr._attach_view(obj, "task")
+    return obj
+
+
+def set_precedence(before, after) -> None:
+    """Record that task `before` must be done before task `after` (a user precedence)."""
+    for t in (before, after):
+        if fr.arbench_kind(t) != "task":
+            raise AnnotationError("'{}' is not an ARBench task".format(getattr(t, "Label", t)))
+    if before == after:
+        raise AnnotationError("a task cannot precede itself ('{}')".format(before.Label))
+    if before not in after.After:
+        after.After = list(after.After) + [before]

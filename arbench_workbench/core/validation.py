@@ -1,0 +1,74 @@
+"""Validate annotations: every problem that would make the export wrong or the plan impossible."""
+from __future__ import annotations
+
+import re
+
+from arbench_workbench.core import frames as fr
+from arbench_workbench.core.errors import Problem
+
+NAME_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
+
+
+def exported_parts(doc) -> list:
+    """The parts the package holds: every part that an ARBench frame or symmetry refers to, in document order."""
+    referenced = {o.Part.Name for o in doc.Objects if fr.arbench_kind(o) in fr.FRAME_KINDS + ("symmetry",)
+                  and o.Part is not None}
+    return [o for o in doc.Objects if o.Name in referenced]
+
+
+def tasks_of(doc) -> list:
+    return [o for o in doc.Objects if fr.arbench_kind(o) == "task"]
+
+
+def validate(doc) -> list:
+    """All problems of the document's annotations: errors block the export, warnings do not."""
+    problems = []
+    err = lambda obj, msg: problems.append(Problem("error", obj.Name, msg))  # noqa: E731
+    warn = lambda obj, msg: problems.append(Problem("warning", obj.Name, msg))  # noqa: E731
+    parts = exported_parts(doc)
+    if not parts:
+        problems.append(Problem("error", doc.Name, "the document has no annotated parts (add a part frame)"))
+    names = {}
+    for obj in parts + [o for o in doc.Objects if fr.arbench_kind(o) in ("feature_frame", "grasp_frame",
+                                                                          "task_frame", "task")]:
+        name = fr.object_name(obj)
+        names.setdefault(name, []).append(obj)
+    for name, objs in sorted(names.items()):
+        if len(objs) > 1:
+            err(objs[1], "the name '{}' is used by {}".format(name, ", ".join(o.Name for o in objs)))
+    for part in parts:
+        if part.Shape.isNull() or not part.Shape.Solids:
+            err(part, "part '{}' has no solid".format(part.Label))
+        pf = fr.part_frame_of(part)
+        if pf is None:
+            warn(part, "part '{}' has no part frame: it is exported as a moving part without material".format(part.Label))
+        elif pf.Density <= 0:
+            warn(pf, "part '{}' has no density: its mass and inertia are not exported".format(part.Label))
+    for obj in fr.frames_of(doc):
+        if obj.Part is None:
+            err(obj, "frame '{}' has lost its part".format(obj.Label))
+        elif obj.Stale:
+            err(obj, "frame '{}' lost its element {}: {}".format(obj.Label, obj.SubElement, obj.Problem))
+    for sym in [o for o in doc.Objects if fr.arbench_kind(o) == "symmetry"]:
+        if sym.Frame is None or sym.Part is None or sym.Frame.Part != sym.Part:
+            err(sym, "symmetry '{}' needs a frame of its own part".format(sym.Label))
+    tasks = tasks_of(doc)
+    for task in tasks:
+        for role in ("MovingFrame", "FixedFrame", "TaskFrame"):
+            if getattr(task, role) is None:
+                err(task, "task '{}' has no {}".format(task.Label, role))
+        if task.Problem:
+            err(task, "task '{}': {}".format(task.Label, task.Problem))
+        mf = task.MovingFrame
+        if task.GraspFrame is None:
+            warn(task, "task '{}' has no grasp frame on its moving part".format(task.Label))
+        elif mf is not None and task.GraspFrame.Part != mf.Part:
+            err(task, "task '{}': grasp frame '{}' is not on the moving part".format(task.Label, task.GraspFrame.Label))
+        if mf is not None and mf.Part is not None:
+            pf = fr.part_frame_of(mf.Part)
+            if pf is not None and pf.Fixed:
+                err(task, "task '{}' moves part '{}', which is marked fixed".format(task.Label, mf.Part.Label))
+        for before in task.After:
+            if fr.arbench_kind(before) != "task":
+                err(task, "task '{}': '{}' in After is not a task".format(task.Label, before.Label))
+    return problems
