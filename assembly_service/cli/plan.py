@@ -1,9 +1,179 @@
-"""`arbench plan PACKAGE (a client of the API)`. PLACEHOLDER until issue 3 lands: replace this whole module."""
+"""`arbench plan PACKAGE [--url URL] [-o PLAN.json] [--json]`: a client of the planner API.
+
+It zips a package folder (or takes a .zip), uploads it, asks for the precedence graph and a plan,
+and prints the sequence with the selected skills, or writes the plan to a file.
+"""
 from __future__ import annotations
 
 import argparse
+import io
+import json
+import os
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+DEFAULT_URL = "http://127.0.0.1:8000"
+CHUNK = 256 * 1024
+_ZIP_TIME = (1980, 1, 1, 0, 0, 0)  # fixed: the same folder zips to the same bytes
+
+
+class ClientError(Exception):
+    """The request failed; the message is what the user should read."""
+
+
+def zip_package(path: Path) -> bytes:
+    """The package as zip bytes: a .zip as it is, or a folder with assembly.json and meshes/."""
+    if path.is_file():
+        if not zipfile.is_zipfile(path):
+            raise ClientError(f"{path} is not a zip file or a package folder")
+        return path.read_bytes()
+    if not (path / "assembly.json").is_file():
+        raise ClientError(f"{path} has no assembly.json: pass a package folder (assembly.json + meshes/) or a .zip")
+    files = [path / "assembly.json", *sorted((path / "meshes").glob("*.stl"))]
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for f in files:
+            info = zipfile.ZipInfo(f.relative_to(path).as_posix(), date_time=_ZIP_TIME)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            zf.writestr(info, f.read_bytes())
+    return buf.getvalue()
+
+
+class Progress:
+    """Step lines on stderr; a byte bar for the upload when stderr is a terminal."""
+
+    def __init__(self, steps: int, quiet: bool = False) -> None:
+        self.steps, self.n, self.quiet = steps, 0, quiet
+        self.tty = sys.stderr.isatty()
+
+    def step(self, text: str) -> None:
+        self.n += 1
+        if not self.quiet:
+            print(f"[{self.n}/{self.steps}] {text}", file=sys.stderr, flush=True)
+
+    def bytes(self, done: int, total: int) -> None:
+        if self.quiet or not self.tty:
+            return
+        width = 30
+        filled = int(width * done / max(total, 1))
+        end = "\n" if done >= total else ""
+        print(f"\r      [{'#' * filled}{'.' * (width - filled)}] {done / 1e6:6.2f}/{total / 1e6:.2f} MB",
+              end=end, file=sys.stderr, flush=True)
+
+
+def _chunks(data: bytes, report: Callable[[int, int], None]) -> Iterator[bytes]:
+    for start in range(0, len(data), CHUNK):
+        chunk = data[start:start + CHUNK]
+        yield chunk
+        report(start + len(chunk), len(data))
+
+
+class Api:
+    def __init__(self, url: str, token: str | None, timeout: float) -> None:
+        import httpx  # noqa: PLC0415
+
+        headers = {"authorization": f"Bearer {token}"} if token else {}
+        self._http = httpx.Client(base_url=url.rstrip("/"), headers=headers, timeout=timeout)
+        self._httpx = httpx
+
+    def call(self, method: str, path: str, **kw: Any) -> Any:
+        try:
+            resp = self._http.request(method, path, **kw)
+        except self._httpx.HTTPError as exc:
+            raise ClientError(f"cannot reach the planner at {self._http.base_url}: {exc} "
+                              f"(is `arbench serve` running? pass --url)") from None
+        if resp.status_code >= 400:
+            raise ClientError(describe_problem(resp))
+        return resp
+
+    def close(self) -> None:
+        self._http.close()
+
+
+def describe_problem(resp: Any) -> str:
+    try:
+        p = resp.json()
+    except ValueError:
+        return f"HTTP {resp.status_code}: {resp.text[:500]}"
+    lines = [f"HTTP {resp.status_code} {p.get('title', '')}: {p.get('detail', '')}"]
+    for e in p.get("errors", [])[:20]:
+        where = e.get("pointer") or e.get("entry") or ""
+        lines.append(f"  - {where + ': ' if where else ''}{e.get('detail', '')}")
+    for key in ("tasks", "parts"):
+        if p.get(key):
+            lines.append(f"  {key}: {', '.join(p[key])}")
+    return "\n".join(lines)
+
+
+def run_plan(package: Path, url: str, token: str | None, progress: Progress, timeout: float = 300.0,
+             request: dict[str, Any] | None = None) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
+    """Upload, precedence, plan: returns (assembly, precedence graph, plan resource)."""
+    data = zip_package(package)
+    api = Api(url, token, timeout)
+    try:
+        progress.step(f"uploading {package.name} ({len(data) / 1e6:.2f} MB) to {url}")
+        resp = api.call("POST", "/v1/assemblies", content=_chunks(data, progress.bytes),
+                        headers={"content-type": "application/zip", "content-length": str(len(data))})
+        assembly = resp.json()
+        progress.step(f"precedence graph of '{assembly['name']}' ({len(assembly['tasks'])} tasks, "
+                      f"virtual disassembly)")
+        precedence = api.call("GET", assembly["links"]["precedence_graph"]).json()
+        progress.step("planning: sequence, skills, parameters")
+        plan = api.call("POST", assembly["links"]["plans"], json=request or {}).json()
+        return assembly, precedence, plan
+    finally:
+        api.close()
+
+
+def format_plan(assembly: dict[str, Any], precedence: dict[str, Any], plan: dict[str, Any]) -> str:
+    """The human-readable summary: the order of tasks and the skill chosen for each, with why."""
+    from assembly_service.cli.plan_format import summary_lines  # noqa: PLC0415
+
+    return "\n".join(summary_lines(assembly, precedence, plan)) + "\n"
+
+
+def write_atomic(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _run(args: argparse.Namespace) -> int:
+    token = args.token or os.environ.get("ARBENCH_API_TOKEN") or None
+    progress = Progress(3, quiet=args.json and args.output is None)
+    try:
+        assembly, precedence, plan = run_plan(Path(args.package), args.url, token, progress, timeout=args.timeout)
+    except ClientError as exc:
+        print(f"arbench plan: {exc}", file=sys.stderr)
+        return 1
+    if args.output:
+        write_atomic(Path(args.output), json.dumps(plan["plan"], indent=2) + "\n")
+        print(f"plan {plan['id']} written to {args.output}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(plan, indent=2))
+    elif not args.output:
+        print(format_plan(assembly, precedence, plan), end="")
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("plan", help="plan PACKAGE (a client of the API) [not implemented yet]")
-    p.set_defaults(handler=lambda args: (print("arbench plan: not implemented yet (issue 3)"), 2)[1])
+    p = sub.add_parser("plan", help="upload a package to the planner API and plan it",
+                       description="Upload an assembly package (folder or .zip), then print the planned sequence "
+                                   "and skills, or write the plan with -o.")
+    p.add_argument("package", metavar="PACKAGE", help="package folder (assembly.json + meshes/) or .zip")
+    p.add_argument("--url", default=os.environ.get("ARBENCH_URL", DEFAULT_URL),
+                   help=f"planner base URL (default {DEFAULT_URL}, or ARBENCH_URL)")
+    p.add_argument("-o", "--output", metavar="PLAN.json", help="write the plan document to this file")
+    p.add_argument("--json", action="store_true", help="print the plan resource as JSON")
+    p.add_argument("--token", help="API token (default: ARBENCH_API_TOKEN)")
+    p.add_argument("--timeout", type=float, default=300.0, help="seconds per request")
+    p.set_defaults(handler=_run)
