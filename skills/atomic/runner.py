@@ -1,0 +1,355 @@
+"""Run one atomic skill in the simulator: compile its spec against the world, then loop at the control rate.
+
+Per step: kinematics → inputs (F/T into the task frame) → constraints → QP → monitors → simulator.
+The hot loop touches only preallocated arrays; the spec is validated and resolved once, at compile.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Literal
+
+import numpy as np
+
+from skills.atomic.exceptions import SkillError
+from skills.atomic.spec import AtomicSkillSpec, ConstraintSpec, FrameRef, MonitorSpec
+from skills.control import (Clik, Constraint, FrameAxis, FrameOrientation, FramePosition, FrameTwist, Kind,
+                            MovedFrame, Task, WorldTwist)
+from skills.robot import urdf as U
+from skills.robot.model import RobotModel
+from skills.sim.simulator import Simulator
+
+ROBOT_FRAMES = {U.TCP_FRAME: "tcp", U.FLANGE_FRAME: "flange", U.FT_SENSOR_FRAME: "ft_sensor"}
+LOG_COLUMNS = (["t"] + [f"q{i}" for i in range(1, 8)] + ["fx", "fy", "fz", "tx", "ty", "tz"]
+               + ["vx", "vy", "vz", "wx", "wy", "wz"] + ["fx_des", "fy_des", "fz_des", "tx_des", "ty_des", "tz_des"]
+               + ["depth"])
+
+
+@dataclass
+class SkillResult:
+    skill: str
+    event: str
+    outcome: Literal["success", "failure"]
+    t: float
+    steps: int
+    log: np.ndarray = field(repr=False)   # rows of LOG_COLUMNS (time relative to the skill start)
+    fell_back: int = 0                    # steps where hard constraints had to be softened
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome == "success"
+
+    def column(self, name: str) -> np.ndarray:
+        return self.log[:, LOG_COLUMNS.index(name)]
+
+
+def _pose(ref_pose) -> np.ndarray:
+    return np.eye(4) if ref_pose is None else ref_pose.matrix()
+
+
+def _vec(v, dim: int, what: str) -> np.ndarray:
+    a = np.asarray(v, dtype=float).reshape(-1)
+    if a.size == 1:
+        return np.full(dim, float(a[0]))
+    if a.size != dim:
+        raise SkillError(f"{what}: expected {dim} values, got {a.size}")
+    return a
+
+
+class _Ctx:
+    """What monitors and inputs read each step (all base-frame, controller's belief)."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+        self.w_task = np.zeros(6)
+        self.v_task = np.zeros(6)
+
+
+class SkillRunner:
+    """Compiles and runs atomic skills on one simulator. The controller has its own Pinocchio data."""
+
+    def __init__(self, sim: Simulator, robot: RobotModel, solver: Literal["qp", "nullspace"] = "qp") -> None:
+        self.sim = sim
+        self.robot = RobotModel(robot.model)
+        self.solver = solver
+        self.T_bw = np.linalg.inv(sim.T_wb)
+        self.grasp_frame: str | None = None  # the grasp the robot believes it executed
+
+    # -- frame resolution ------------------------------------------------------------------------
+    def _held_offset(self, name: str) -> np.ndarray | None:
+        """TCP → frame of the held part, nominal (assuming the grasp frame sits exactly on the TCP)."""
+        held = self.sim.held
+        if held is None:
+            return None
+        part = self.sim.world.part(held)
+        frames = {f.name: f for f in part.frames}
+        if name != held and name not in frames:
+            return None
+        grasp = self.grasp_frame if self.grasp_frame in frames else next(
+            (f.name for f in part.frames if f.role == "grasp"), None)
+        if grasp is None:
+            raise SkillError(f"held part '{held}' has no grasp frame")
+        T_part_grasp = frames[grasp].pose.matrix()
+        T_part_frame = np.eye(4) if name == held else frames[name].pose.matrix()
+        return np.linalg.inv(T_part_grasp) @ T_part_frame
+
+    def moved_frame(self, name: str) -> MovedFrame:
+        if name in ROBOT_FRAMES:
+            return MovedFrame(self.robot, self.robot.frame_id(name))
+        off = self._held_offset(name)
+        if off is None:
+            raise SkillError(f"moved frame '{name}' is neither a robot frame ({', '.join(ROBOT_FRAMES)}) "
+                             f"nor a frame of the held part ({self.sim.held or 'nothing held'})")
+        return MovedFrame(self.robot, self.robot.tcp, off)
+
+    def goal_matrix(self, ref: FrameRef, moved: MovedFrame) -> np.ndarray:
+        """A goal frame in the robot base frame, from the world's current part poses."""
+        if ref.frame == "@start":
+            return moved.T @ _pose(ref.offset)
+        try:
+            part, local = self.sim.world.frame_owner(ref.frame)
+        except KeyError as exc:
+            raise SkillError(f"goal frame '{ref.frame}' is not in the world") from exc
+        return self.T_bw @ self.sim.part_pose[part.name] @ local.matrix() @ _pose(ref.offset)
+
+    # -- compile ---------------------------------------------------------------------------------
+    def compile(self, spec: AtomicSkillSpec) -> "CompiledSkill":
+        return CompiledSkill(self, spec.resolved())
+
+    def run(self, spec: AtomicSkillSpec, stop_on_event: bool = True, duration: float | None = None) -> SkillResult:
+        return self.compile(spec).run(stop_on_event=stop_on_event, duration=duration)
+
+
+class CompiledSkill:
+    def __init__(self, runner: SkillRunner, spec: AtomicSkillSpec) -> None:
+        self.runner, self.spec = runner, spec
+        self.sim, self.robot = runner.sim, runner.robot
+        self.ctx = _Ctx()
+        self.robot.update(self.sim.q)
+        self.frames: dict[str, MovedFrame] = {}
+        self.admittance: list[tuple[Constraint, np.ndarray, np.ndarray, float, float, np.ndarray]] = []
+        self.w_des = np.zeros(6)
+        self.task_frame: MovedFrame | None = None
+        phases = spec.phases or []
+        # phases run in order ("next" events advance); the skill's own monitors watch every phase
+        self.phase_defs = ([(p.name, p.constraints, p.monitors + spec.monitors) for p in phases]
+                           or [(spec.name, spec.constraints, spec.monitors)])
+        self.phase = 0
+        self._build_phase()
+        if self.task_frame is None and "wrench" in spec.inputs:
+            first = (spec.phases[0].constraints if spec.phases else spec.constraints)[0]
+            self._bind_wrench(self._frame(first.output.frame))
+
+    def _frame(self, name: str) -> MovedFrame:
+        if name not in self.frames:
+            f = self.runner.moved_frame(name)
+            f.update()
+            self.frames[name] = f
+        return self.frames[name]
+
+    def _build_phase(self) -> None:
+        _, cspecs, mspecs = self.phase_defs[self.phase]
+        self.admittance = []
+        tasks = [self._constraint(c) for c in cspecs]
+        self.clik = Clik(self.robot, tasks, list(self.frames.values()), solver=self.runner.solver)
+        self.monitors = [(m, self._monitor(m)) for m in mspecs]
+        self.phase_start = self.ctx.t
+
+    def _constraint(self, c: ConstraintSpec) -> Task:
+        o = c.output
+        frame = self._frame(o.frame)
+        axes = list(range(6)) if o.axes is None else o.axes
+        if o.type in ("frame_position", "frame_orientation", "frame_axis"):
+            dim = 3
+            goal = self.runner.goal_matrix(o.goal, frame)
+            out = {"frame_position": FramePosition, "frame_orientation": FrameOrientation,
+                   "frame_axis": FrameAxis}[o.type](frame, goal)
+        elif o.type == "task_twist":
+            dim = len(axes)
+            out = FrameTwist(frame, axes)
+        else:
+            axes = list(range(3)) if o.axes is None else o.axes
+            dim = len(axes)
+            out = WorldTwist(frame, axes)
+        k = Constraint(c.name, Kind(c.kind), dim, self.robot.nq, gain=float(c.gain), hard=c.hard, weight=float(c.weight))
+        if c.lower is not None:
+            k.lower[:] = _vec(c.lower, dim, f"constraint '{c.name}'.lower")
+        if c.upper is not None:
+            k.upper[:] = _vec(c.upper, dim, f"constraint '{c.name}'.upper")
+        if c.target is not None:
+            k.target[:] = _vec(c.target, dim, f"constraint '{c.name}'.target")
+        if c.admittance is not None:
+            if o.type != "task_twist" or dim != 6:
+                raise SkillError(f"constraint '{c.name}': admittance needs a full task_twist output")
+            a = c.admittance
+            gains = _vec(a.gains, 6, f"constraint '{c.name}'.admittance.gains")
+            setpoint = _vec(a.setpoint, 6, f"constraint '{c.name}'.admittance.setpoint")
+            amp = float(a.dither.amplitude) if a.dither else 0.0
+            freq = float(a.dither.frequency) if a.dither else 0.0
+            self.admittance.append((k, gains, setpoint, amp, 2 * math.pi * freq, frame.T))
+            self._bind_wrench(frame)
+        return Task(k, out)
+
+    def _bind_wrench(self, frame: MovedFrame) -> None:
+        """The constant map from the sensor reading (sensor axes/origin) to the task frame wrench."""
+        r = self.robot
+        T_st = np.linalg.inv(r.pose(r.ft_sensor)) @ frame.T
+        R, p = T_st[:3, :3], T_st[:3, 3]
+        S = np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+        M = np.zeros((6, 6))
+        M[:3, :3] = R.T
+        M[3:, 3:] = R.T
+        M[3:, :3] = -R.T @ S
+        self.M_wrench = M
+        self.task_frame = frame
+
+    # -- monitors --------------------------------------------------------------------------------
+    def _monitor(self, m: MonitorSpec) -> Callable[[], bool]:
+        ctx, sim = self.ctx, self.sim
+        frame = self._frame(m.frame)
+        after = float(m.after)
+        start = frame.T.copy()
+        thr = None if m.threshold is None else float(m.threshold)
+        t0 = ctx.t
+
+        def armed() -> bool:
+            return ctx.t - t0 >= after
+
+        def advance() -> float:
+            d = frame.T[:3, 3] - start[:3, 3]
+            return float(d @ start[:3, 2])
+
+        if m.type == "pose_reached":
+            goal = self.runner.goal_matrix(m.goal, frame)
+            ang_tol = float(m.angle_tolerance or 0.01)
+
+            def check() -> bool:
+                d = frame.T[:3, 3] - goal[:3, 3]
+                if d @ d > thr * thr:
+                    return False
+                if m.symmetric:
+                    c = frame.T[:3, 2] @ goal[:3, 2]
+                else:
+                    R = frame.T[:3, :3] @ goal[:3, :3].T
+                    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+                return c >= math.cos(ang_tol)
+            return check
+        if m.type == "force_above":
+            w = ctx.w_task
+            return lambda: armed() and w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > thr * thr
+        if m.type == "wrench_above":
+            w, tt = ctx.w_task, float(m.torque_threshold or math.inf)
+            return lambda: armed() and (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > thr * thr
+                                        or w[3] * w[3] + w[4] * w[4] + w[5] * w[5] > tt * tt)
+        if m.type == "travel_above":
+            return lambda: float(np.linalg.norm(frame.T[:3, 3] - start[:3, 3])) > thr
+        if m.type == "depth_reached":
+            return lambda: advance() >= thr
+        if m.type == "stalled":
+            window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
+            hist = np.zeros(window)
+            state = {"i": 0}
+            depth = math.inf if m.depth is None else float(m.depth)
+
+            def check() -> bool:
+                a = advance()
+                i = state["i"]
+                state["i"] = i + 1
+                old = hist[i % window]
+                hist[i % window] = a
+                return i >= window and armed() and a < depth and a - old < thr
+            return check
+        if m.type == "torque_above":
+            w = ctx.w_task
+            return lambda: armed() and abs(w[5]) > thr
+        if m.type == "torque_above_before_depth":
+            w, depth = ctx.w_task, float(m.depth)
+            return lambda: armed() and abs(w[5]) > thr and advance() < depth
+        if m.type == "drop_detected":
+            window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
+            hist = np.zeros(window)
+            state = {"i": 0}
+
+            def check() -> bool:
+                a = advance()
+                i = state["i"]
+                state["i"] = i + 1
+                old = hist[i % window]
+                hist[i % window] = a
+                return i >= window and armed() and a - old >= thr
+            return check
+        if m.type == "gripper_done":
+            n0 = len(sim.events)
+            want = "gripper_closed" if self.spec.gripper == "close" else "gripper_opened"
+            return lambda: any(e.kind == want for e in sim.events[n0:]) and sim.gripper.state in ("open", "closed")
+        if m.type == "grasp_missed":
+            n0 = len(sim.events)
+            return lambda: any(e.kind == "grasp_missed" for e in sim.events[n0:])
+        if m.type == "timeout":
+            dur = float(m.duration)
+            return lambda: ctx.t - t0 >= dur
+        raise SkillError(f"monitor '{m.event}': unknown type {m.type}")  # pragma: no cover - Literal-checked
+
+    # -- loop ------------------------------------------------------------------------------------
+    def run(self, stop_on_event: bool = True, duration: float | None = None) -> SkillResult:
+        sim, robot, ctx, spec = self.sim, self.robot, self.ctx, self.spec
+        dt = sim.cfg.dt
+        T_max = float(spec.max_duration) if duration is None else duration
+        n_max = int(math.ceil(T_max / dt))
+        log = np.zeros((n_max + 1, len(LOG_COLUMNS)))
+        if spec.gripper == "close":
+            sim.close_gripper()
+        elif spec.gripper == "open":
+            sim.open_gripper()
+        event, outcome, fell_back = "max_duration", "failure", 0
+        first: tuple[str, str, float] | None = None
+        depth_start = self.task_frame.T[:3, 3].copy() if self.task_frame is not None else None
+        depth_axis = self.task_frame.T[:3, 2].copy() if self.task_frame is not None else None
+        n = 0
+        for n in range(n_max + 1):
+            ctx.t = n * dt
+            self.clik.update_kinematics(sim.q)
+            if self.task_frame is not None:
+                np.matmul(self.M_wrench, sim.ft, out=ctx.w_task)
+            for k, gains, setpoint, amp, omega, _ in self.admittance:
+                w_des = self.w_des
+                w_des[:] = setpoint
+                if amp:
+                    w_des[3] += amp * math.sin(omega * ctx.t)
+                    w_des[4] += amp * math.cos(omega * ctx.t)
+                np.subtract(ctx.w_task, w_des, out=k.target)
+                k.target *= gains
+            hit = None
+            for m, check in self.monitors:
+                if check():
+                    hit = m
+                    break
+            if hit is not None and first is None:
+                if self.phase < len(self.phase_defs) - 1 and hit.event == "next":
+                    self.phase += 1
+                    self._build_phase()
+                else:
+                    first = (hit.event, hit.outcome, ctx.t)
+                    if stop_on_event:
+                        break
+            qd = self.clik.step(sim.q)
+            if self.clik.qp is not None and self.clik.qp.fell_back:
+                fell_back += 1
+            row = log[n]
+            row[0] = ctx.t
+            row[1:8] = sim.q
+            row[8:14] = ctx.w_task
+            if self.task_frame is not None:
+                np.matmul(self.task_frame.J, qd, out=ctx.v_task)
+                R = self.task_frame.T[:3, :3]
+                row[14:17] = R.T @ ctx.v_task[:3]
+                row[17:20] = R.T @ ctx.v_task[3:]
+                row[20:26] = self.w_des
+                row[26] = (self.task_frame.T[:3, 3] - depth_start) @ depth_axis
+            sim.step(qd)
+        if first is not None:
+            event, outcome, t_ev = first
+        else:
+            t_ev = ctx.t
+        rows = n if (first is not None and stop_on_event) else n + 1  # a stopping step logs no command
+        return SkillResult(spec.name, event, outcome, t_ev, n, log[:rows], fell_back)

@@ -1,0 +1,230 @@
+"""The simulated cell: the iiwa at the joint-velocity level, the gripper, held parts, contact and F/T.
+
+q̇ = q̇_des, integrated at the control period (CASCLIK's experiments), optionally through a transport
+delay of N cycles and a first-order lag. Position and velocity limits are never exceeded: a command
+that would is clipped and the violation recorded as an event. Deterministic for a seed.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from skills.robot.model import RobotModel
+from skills.world import WorldModel
+
+
+class SimConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    dt: float = Field(0.001, gt=0, description="control period, s")
+    lag_time_constant: float = Field(0.0, ge=0, description="first-order lag of the joint velocity, s (0: none)")
+    delay_cycles: int = Field(0, ge=0, description="transport delay of the velocity command, in cycles")
+    gripper_time: float = Field(0.3, ge=0, description="time to open or close the gripper, s")
+    grasp_position_tolerance: float = Field(0.01, gt=0, description="TCP to grasp-frame distance that still grasps, m")
+    grasp_angle_tolerance: float = Field(0.2, gt=0, description="TCP z to grasp-frame z angle that still grasps, rad")
+    seed: int = 0
+
+
+@dataclass
+class SimEvent:
+    t: float
+    kind: str   # position_limit | velocity_limit | grasped | grasp_missed | released | gripper_opened | gripper_closed
+    detail: dict[str, Any] = field(default_factory=dict)
+
+
+class ContactLike(Protocol):
+    def set_held(self, part: str | None) -> None: ...
+    def step(self, T_world_held: np.ndarray, twist_world: np.ndarray, dt: float) -> Any: ...
+
+
+class SensorLike(Protocol):
+    def measure(self, wrench: np.ndarray) -> np.ndarray: ...
+
+
+class Gripper:
+    """Open/close in a configurable time; the finger opening ramps linearly."""
+
+    def __init__(self, stroke: float, duration: float) -> None:
+        self.stroke, self.duration = stroke, duration
+        self.state: Literal["open", "closed", "opening", "closing"] = "open"
+        self.opening = 2 * stroke
+        self.remaining = 0.0
+
+    def command(self, close: bool) -> None:
+        target = "closed" if close else "open"
+        if self.state in (target, "closing" if close else "opening"):
+            return
+        self.state = "closing" if close else "opening"
+        self.remaining = self.duration
+
+    def step(self, dt: float) -> str | None:
+        """Advance; returns 'closed' or 'opened' on the step the motion completes."""
+        if self.state not in ("opening", "closing"):
+            return None
+        self.remaining -= dt
+        frac = max(self.remaining, 0.0) / self.duration if self.duration > 0 else 0.0
+        closing = self.state == "closing"
+        self.opening = 2 * self.stroke * (frac if closing else 1.0 - frac)
+        if self.remaining <= 1e-12:
+            self.state = "closed" if closing else "open"
+            return "closed" if closing else "opened"
+        return None
+
+
+class Simulator:
+    def __init__(self, robot: RobotModel, world: WorldModel, q0: np.ndarray, config: SimConfig | None = None,
+                 contact: ContactLike | None = None, sensor: SensorLike | None = None,
+                 finger_stroke: float = 0.045) -> None:
+        self.cfg = config or SimConfig()
+        self.robot = RobotModel(robot.model)  # own Pinocchio data: the sim is the "real" robot
+        self.world = world
+        self.T_wb = world.robot_base.matrix()
+        self.R_wb = self.T_wb[:3, :3].copy()
+        self.part_pose: dict[str, np.ndarray] = {p.name: p.pose.matrix() for p in world.parts}
+        self.contact, self.sensor = contact, sensor
+        self.gripper = Gripper(finger_stroke, self.cfg.gripper_time)
+        self.held: str | None = None
+        self.T_tcp_held = np.eye(4)
+        self.q = np.array(q0, dtype=float)
+        if np.any(self.q < self.robot.q_min) or np.any(self.q > self.robot.q_max):
+            raise ValueError(f"initial joint position {self.q.tolist()} is outside the joint limits")
+        self.qd = np.zeros(self.robot.nq)
+        self.t = 0.0
+        self.events: list[SimEvent] = []
+        self._delay: deque[np.ndarray] = deque(np.zeros(self.robot.nq) for _ in range(self.cfg.delay_cycles))
+        self.wrench_world = np.zeros(6)   # on the held part, about its origin, world axes
+        self.wrench_sensor = np.zeros(6)  # true wrench at the sensor origin, sensor axes
+        self.ft = np.zeros(6)             # the sensor's reading
+        self.T_world_tcp = np.eye(4)
+        self.T_world_sensor = np.eye(4)
+        self._J = np.zeros((6, self.robot.nq))
+        self._twist = np.zeros(6)
+        self.last_contact: Any = None
+        self._kinematics()
+
+    # -- state ---------------------------------------------------------------------------------
+    def held_pose(self) -> np.ndarray | None:
+        return None if self.held is None else self.part_pose[self.held]
+
+    def _kinematics(self) -> None:
+        r = self.robot
+        r.update(self.q)
+        np.matmul(self.T_wb, r.pose(r.tcp), out=self.T_world_tcp)
+        np.matmul(self.T_wb, r.pose(r.ft_sensor), out=self.T_world_sensor)
+        if self.held is not None:
+            np.matmul(self.T_world_tcp, self.T_tcp_held, out=self.part_pose[self.held])
+
+    # -- commands ------------------------------------------------------------------------------
+    def close_gripper(self) -> None:
+        self.gripper.command(close=True)
+
+    def open_gripper(self) -> None:
+        self.gripper.command(close=False)
+
+    def step(self, qd_des: np.ndarray) -> None:
+        """Advance one control period with the commanded joint velocity."""
+        dt, r = self.cfg.dt, self.robot
+        cmd = np.asarray(qd_des, dtype=float)
+        if self._delay:
+            self._delay.append(cmd.copy())
+            cmd = self._delay.popleft()
+        if self.cfg.lag_time_constant > 0:
+            a = dt / (self.cfg.lag_time_constant + dt)
+            qd = self.qd + a * (cmd - self.qd)
+        else:
+            qd = cmd.copy()
+        over = np.abs(qd) > r.v_max
+        if over.any():
+            for j in np.flatnonzero(over):
+                self.events.append(SimEvent(self.t, "velocity_limit", {"joint": int(j), "commanded": float(qd[j])}))
+            np.clip(qd, -r.v_max, r.v_max, out=qd)
+        q_next = self.q + qd * dt
+        out = (q_next < r.q_min) | (q_next > r.q_max)
+        if out.any():
+            for j in np.flatnonzero(out):
+                self.events.append(SimEvent(self.t, "position_limit", {"joint": int(j), "would_reach": float(q_next[j])}))
+            np.clip(q_next, r.q_min, r.q_max, out=q_next)
+            qd = (q_next - self.q) / dt
+        self.q = q_next
+        self.qd = qd
+        self.t += dt
+        self._kinematics()
+        self._step_gripper(dt)
+        self._step_contact(dt)
+
+    def _step_gripper(self, dt: float) -> None:
+        done = self.gripper.step(dt)
+        if done == "closed":
+            self.events.append(SimEvent(self.t, "gripper_closed"))
+            self._attach()
+        elif done == "opened":
+            self.events.append(SimEvent(self.t, "gripper_opened"))
+            if self.held is not None:
+                self.events.append(SimEvent(self.t, "released", {"part": self.held}))
+                self.held = None
+                self.T_tcp_held = np.eye(4)
+                if self.contact is not None:
+                    self.contact.set_held(None)
+
+    def _attach(self) -> None:
+        """Grasp the part whose grasp frame is within tolerance of the TCP, keeping the pose error."""
+        tcp = self.T_world_tcp
+        best: tuple[float, str, dict[str, float]] | None = None
+        for part in self.world.parts:
+            if part.fixed:
+                continue
+            for fr in part.frames:
+                if fr.role != "grasp":
+                    continue
+                G = self.part_pose[part.name] @ fr.pose.matrix()
+                dist = float(np.linalg.norm(G[:3, 3] - tcp[:3, 3]))
+                angle = float(np.arccos(np.clip(G[:3, 2] @ tcp[:3, 2], -1.0, 1.0)))
+                if dist <= self.cfg.grasp_position_tolerance and angle <= self.cfg.grasp_angle_tolerance:
+                    if best is None or dist < best[0]:
+                        best = (dist, part.name, {"position_error": dist, "angle_error": angle, "frame": fr.name})
+        if best is None:
+            self.events.append(SimEvent(self.t, "grasp_missed"))
+            return
+        _, name, detail = best
+        self.held = name
+        self.T_tcp_held = np.linalg.inv(tcp) @ self.part_pose[name]
+        self.events.append(SimEvent(self.t, "grasped", {"part": name, **detail}))
+        if self.contact is not None:
+            self.contact.set_held(name)
+
+    def _step_contact(self, dt: float) -> None:
+        if self.held is None or self.contact is None:
+            self.wrench_world[:] = 0.0
+        else:
+            r = self.robot
+            T_h = self.part_pose[self.held]
+            J = r.jacobian(r.tcp)
+            np.matmul(J, self.qd, out=self._twist)
+            v = self.R_wb @ self._twist[:3]
+            w = self.R_wb @ self._twist[3:]
+            tw = np.empty(6)
+            tw[:3] = v + np.cross(w, T_h[:3, 3] - self.T_world_tcp[:3, 3])
+            tw[3:] = w
+            res = self.contact.step(T_h, tw, dt)
+            self.last_contact = res
+            self.wrench_world[:] = res.wrench
+        self._sense()
+
+    def _sense(self) -> None:
+        """Move the held part's wrench to the sensor origin and axes; add the sensor's noise and bias."""
+        Ts = self.T_world_sensor
+        f = self.wrench_world[:3]
+        tau = self.wrench_world[3:]
+        if self.held is not None:
+            tau = tau + np.cross(self.part_pose[self.held][:3, 3] - Ts[:3, 3], f)
+        R = Ts[:3, :3]
+        self.wrench_sensor[:3] = R.T @ f
+        self.wrench_sensor[3:] = R.T @ tau
+        self.ft[:] = self.wrench_sensor if self.sensor is None else self.sensor.measure(self.wrench_sensor)
+
+    def violations(self) -> list[SimEvent]:
+        return [e for e in self.events if e.kind in ("position_limit", "velocity_limit")]
