@@ -1,0 +1,39 @@
+# The compressor work cell: a KUKA LBR iiwa 14 R820 with one parallel gripper.
+# Poses are {xyz (m), wxyz}, each relative to a named frame. The assembly frame (the fixture)
+# sits in front of the robot; parts are offered upright on feeders beside it.
+schema_version: "1.0"
+name: compressor_cell
+assembly_pose: {relative_to: world, xyz: [0.55, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+robot:
+  model: kuka_lbr_iiwa_14_r820
+  base: {relative_to: world, xyz: [0.0, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+  base_frame: robot_base
+  flange_frame: robot_flange
+tools:
+  - name: parallel_gripper
+    kind: gripper
+    tcp_frame: gripper_tcp
+    stand_frame: stand_parallel_gripper
+    task_types: [insert, place]
+    max_opening: 0.11
+    grasp_force: 60.0
+initial_tool: parallel_gripper
+frames:
+  - name: tool_stand
+    pose: {relative_to: world, xyz: [-0.35, 0.45, 0.2], wxyz: [1.0, 0.0, 0.0, 0.0]}
+  - name: stand_parallel_gripper
+    pose: {relative_to: tool_stand, xyz: [0.0, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+presentations:
+  - part: small_rotor
+    frame: feeder_small_rotor
+    pose: {relative_to: world, xyz: [0.35, 0.40, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+  - part: big_rotor
+    frame: feeder_big_rotor
+    pose: {relative_to: world, xyz: [0.55, 0.40, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+  - part: lid
+    frame: feeder_lid
+    pose: {relative_to: world, xyz: [0.45, -0.40, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+fallback_presentation:
+  part: any
+  frame: presentation_area
+  pose: {relative_to: world, xyz: [0.45, -0.40, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}

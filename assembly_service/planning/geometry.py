@@ -1,0 +1,195 @@
+"""Collision geometry for planning: python-fcl objects of the package's meshes in the assembly frame.
+
+Tolerance rule (documented in docs/README-planning.md): a moving part is tested *eroded*, its
+vertices moved inward along their normals by `tolerance`. Contacts and tessellation overlaps
+shallower than about the tolerance (face contact, a peg in its bore at 0.1 mm clearance on
+0.1-mm-chord meshes) therefore do not count; anything deeper does.
+
+A translation sweep is tested exactly: the swept volume's boundary lies on the mesh at the start,
+the mesh at the end and the extrusions of the silhouette edges, so one triangle soup of those
+tests "some surfaces intersect"; one needle test decides "an obstacle is wholly inside".
+"""
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import fcl
+import numpy as np
+import trimesh
+
+from assembly_service.package.models import AssemblyPackage, Pose
+
+NEEDLE_WIDTH = 1e-6  # m; the needle is a sliver triangle, fcl has no segment primitive
+
+
+def pose_matrix(pose: Pose) -> np.ndarray:
+    w, x, y, z = pose.wxyz
+    T = np.eye(4)
+    T[:3, :3] = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
+    T[:3, 3] = pose.xyz
+    return T
+
+
+def bvh(vertices: np.ndarray, faces: np.ndarray) -> fcl.BVHModel:
+    model = fcl.BVHModel()
+    model.beginModel(len(vertices), len(faces))
+    model.addSubModel(np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64))
+    model.endModel()
+    return model
+
+
+def world_object(geom: fcl.CollisionGeometry) -> fcl.CollisionObject:
+    return fcl.CollisionObject(geom, fcl.Transform())
+
+
+def eroded_vertices(mesh: trimesh.Trimesh, tolerance: float) -> np.ndarray:
+    """The mesh's vertices moved inward along their (angle-weighted) normals by `tolerance`."""
+    return np.asarray(mesh.vertices) - tolerance * np.asarray(mesh.vertex_normals)
+
+
+@dataclass
+class PartGeometry:
+    """One part at its assembled pose: the mesh in the assembly frame, its fcl object and AABB."""
+
+    name: str
+    mesh: trimesh.Trimesh  # in the assembly frame
+    obj: fcl.CollisionObject
+    lo: np.ndarray
+    hi: np.ndarray
+    _eroded: dict[float, np.ndarray] = field(default_factory=dict)
+
+    _representatives: np.ndarray | None = None
+
+    def representatives(self) -> np.ndarray:
+        """One vertex of each connected body of the mesh."""
+        if self._representatives is None:
+            labels = trimesh.graph.connected_component_labels(self.mesh.face_adjacency, node_count=len(self.mesh.faces))
+            _, first_face = np.unique(labels, return_index=True)
+            self._representatives = np.asarray(self.mesh.vertices)[np.asarray(self.mesh.faces)[first_face, 0]]
+        return self._representatives
+
+    def eroded(self, tolerance: float) -> np.ndarray:
+        if tolerance not in self._eroded:
+            self._eroded[tolerance] = eroded_vertices(self.mesh, tolerance)
+        return self._eroded[tolerance]
+
+
+@dataclass
+class Scene:
+    """All parts of a package in place, and a count of the narrow-phase queries run against them."""
+
+    parts: dict[str, PartGeometry]
+    queries: int = 0
+
+    @classmethod
+    def build(cls, pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]) -> "Scene":
+        parts: dict[str, PartGeometry] = {}
+        for p in pkg.parts:
+            if p.name not in meshes:
+                from assembly_service.planning.errors import PlanningError
+
+                raise PlanningError(f"part '{p.name}': no mesh given")
+            m = meshes[p.name].copy()
+            m.apply_transform(pose_matrix(p.placement))
+            v = np.asarray(m.vertices)
+            parts[p.name] = PartGeometry(p.name, m, world_object(bvh(v, m.faces)), v.min(axis=0), v.max(axis=0))
+        return cls(parts)
+
+    def overlapping(self, lo: np.ndarray, hi: np.ndarray, exclude: str, pad: float = 0.0) -> list[str]:
+        """Names of the parts whose AABB overlaps [lo, hi] grown by `pad` (the broad phase)."""
+        return [n for n, g in self.parts.items()
+                if n != exclude and np.all(g.lo <= hi + pad) and np.all(lo - pad <= g.hi)]
+
+    def collide(self, a: fcl.CollisionObject, b: fcl.CollisionObject) -> bool:
+        self.queries += 1
+        return fcl.collide(a, b, fcl.CollisionRequest(), fcl.CollisionResult()) > 0
+
+    def distance(self, a: fcl.CollisionObject, b: fcl.CollisionObject) -> float:
+        self.queries += 1
+        return float(fcl.distance(a, b, fcl.DistanceRequest(), fcl.DistanceResult()))
+
+    def sweep_length(self, part: str, direction: np.ndarray, margin: float) -> float:
+        """How far `part` must travel along `direction` until it is clear of every other part's AABB."""
+        others = [g for n, g in self.parts.items() if n != part]
+        g = self.parts[part]
+        if not others:
+            return margin
+        far = max(float(np.max(_corners(o.lo, o.hi) @ direction)) for o in others)
+        near = float(np.min(_corners(g.lo, g.hi) @ direction))
+        return max(far - near, 0.0) + margin
+
+
+@dataclass
+class Sweep:
+    """The eroded moving part swept along a translation: a triangle soup, its AABB, and the start mesh."""
+
+    part: str
+    direction: np.ndarray
+    length: float
+    soup: fcl.CollisionObject
+    start: fcl.CollisionObject
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance: float) -> Sweep:
+    v0 = g.eroded(tolerance)
+    faces = np.asarray(g.mesh.faces)
+    shift = direction * length
+    v1 = v0 + shift
+    edges = _silhouette_edges(g.mesh, direction)
+    n = len(v0)
+    quads = np.concatenate([
+        np.stack([edges[:, 0], edges[:, 1], edges[:, 1] + n], axis=1),
+        np.stack([edges[:, 0], edges[:, 1] + n, edges[:, 0] + n], axis=1),
+    ]) if len(edges) else np.zeros((0, 3), dtype=np.int64)
+    verts = np.concatenate([v0, v1])
+    tris = np.concatenate([faces, faces + n, quads])
+    lo, hi = verts.min(axis=0), verts.max(axis=0)
+    return Sweep(g.name, direction, length, world_object(bvh(verts, tris)), world_object(bvh(v0, faces)), lo, hi)
+
+
+def sweep_hits(scene: Scene, sweep: Sweep, obstacle: str) -> bool:
+    """True if the swept eroded part meets `obstacle` anywhere along the path."""
+    o = scene.parts[obstacle]
+    if scene.collide(sweep.soup, o.obj):
+        return True
+    # No surfaces cross: each body of the obstacle is wholly inside the swept volume or wholly outside.
+    # A point p is inside iff the segment p -> p - shift enters the part at its start pose.
+    points = o.representatives()
+    shift = sweep.direction * sweep.length
+    side = _perpendicular(sweep.direction) * NEEDLE_WIDTH
+    needles = np.concatenate([points, points - shift, points - shift + side])
+    k = len(points)
+    tris = np.stack([np.arange(k), np.arange(k) + k, np.arange(k) + 2 * k], axis=1)
+    return scene.collide(world_object(bvh(needles, tris)), sweep.start)
+
+
+def _silhouette_edges(mesh: trimesh.Trimesh, direction: np.ndarray, eps: float = 1e-9) -> np.ndarray:
+    """Edges whose two faces face opposite ways along `direction` (or lie along it), plus open edges."""
+    normals = np.asarray(mesh.face_normals) @ direction
+    adj = np.asarray(mesh.face_adjacency)
+    adj_edges = np.asarray(mesh.face_adjacency_edges)
+    a, b = normals[adj[:, 0]], normals[adj[:, 1]]
+    sil = (a * b <= 0) | (np.abs(a) < eps) | (np.abs(b) < eps)
+    chosen = [adj_edges[sil]]
+    # Edges with a single face (open meshes, separate bodies' seams) bound the sweep too.
+    edges_sorted = np.asarray(mesh.edges_sorted)
+    uniq, counts = np.unique(edges_sorted, axis=0, return_counts=True)
+    chosen.append(uniq[counts == 1])
+    return np.concatenate(chosen).astype(np.int64) if chosen else np.zeros((0, 2), dtype=np.int64)
+
+
+def _perpendicular(d: np.ndarray) -> np.ndarray:
+    axis = np.eye(3)[int(np.argmin(np.abs(d)))]
+    u = np.cross(d, axis)
+    return u / np.linalg.norm(u)
+
+
+def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])

@@ -1,0 +1,73 @@
+"""The sweep rule: what blocks a translating part and what does not."""
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from assembly_service.planning.geometry import Scene, make_sweep, sweep_hits
+from tests.planning.builders import box_part, package
+
+TOL = 2e-4
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def _scene(*boxes):
+    parts, meshes = [], {}
+    for name, lo, hi in boxes:
+        doc, mesh = box_part(name, lo, hi)
+        parts.append(doc)
+        meshes[name] = mesh
+    return Scene.build(package("geometry", parts), meshes)
+
+
+def _hits(scene, part, obstacle, direction=UP):
+    length = scene.sweep_length(part, direction, 1e-3)
+    return sweep_hits(scene, make_sweep(scene.parts[part], direction, length, TOL), obstacle)
+
+
+def test_sliding_face_contact_does_not_block():
+    s = _scene(("mover", (0, 0, 0), (0.01, 0.01, 0.01)), ("wall", (0.01, 0, 0), (0.02, 0.01, 0.05)))
+    assert not _hits(s, "mover", "wall")
+
+
+def test_contact_ahead_along_the_motion_blocks():
+    s = _scene(("mover", (0, 0, 0), (0.01, 0.01, 0.01)), ("cap", (0, 0, 0.01), (0.01, 0.01, 0.012)))
+    assert _hits(s, "mover", "cap")
+    assert not _hits(s, "mover", "cap", -UP)
+
+
+def test_distant_thin_blocker_is_found_by_the_continuous_sweep():
+    # 0.5 mm thick, 40 mm up: a sampled sweep with a coarse step would jump over it.
+    s = _scene(("mover", (0, 0, 0), (0.01, 0.01, 0.01)), ("foil", (-0.01, -0.01, 0.05), (0.02, 0.02, 0.0505)))
+    assert _hits(s, "mover", "foil")
+
+
+def test_small_obstacle_wholly_inside_the_swept_volume_blocks():
+    # A 1 mm cube above the middle of a 40 mm plate touches none of the sweep's surfaces.
+    s = _scene(("plate", (-0.02, -0.02, 0), (0.02, 0.02, 0.005)), ("grain", (0, 0, 0.03), (0.001, 0.001, 0.031)))
+    assert _hits(s, "plate", "grain")
+
+
+def test_overlap_within_the_tolerance_is_allowed_and_beyond_it_blocks():
+    shallow = _scene(("mover", (0, 0, 0), (0.01, 0.01, 0.01)), ("side", (0.00995, 0, 0), (0.02, 0.01, 0.05)))
+    assert not _hits(shallow, "mover", "side")  # 0.05 mm overlap, as tessellation leaves in a 0.1 mm bore
+    deep = _scene(("mover", (0, 0, 0), (0.01, 0.01, 0.01)), ("side", (0.0095, 0, 0), (0.02, 0.01, 0.05)))
+    assert _hits(deep, "mover", "side")  # 0.5 mm overlap: a real interference
+
+
+def test_peg_in_its_bore_at_0_1_mm_clearance_slides_out():
+    # 0.05 mm radial gap; the 48-gon bore's flats cut 0.064 mm inside its circle, so the 96-gon peg's
+    # vertices poke 0.014 mm into the bore wall at rest: a tessellation overlap, not an interference.
+    bore = trimesh.creation.annulus(r_min=0.03005, r_max=0.045, height=0.05, sections=48)
+    peg = trimesh.creation.cylinder(radius=0.030, height=0.05, sections=96)
+    parts = []
+    for name, mesh in (("bore", bore), ("peg", peg)):
+        lo, hi = mesh.bounds
+        parts.append({"name": name, "mesh": f"meshes/{name}.stl",
+                      "placement": {"xyz": [0, 0, 0], "wxyz": [1, 0, 0, 0], "relative_to": "assembly"},
+                      "volume": float(mesh.volume), "center_of_mass": [0, 0, 0],
+                      "bounding_box": {"min": list(map(float, lo)), "max": list(map(float, hi))}})
+    s = Scene.build(package("bore", parts), {"bore": bore, "peg": peg})
+    assert s.collide(s.parts["peg"].obj, s.parts["bore"].obj)
+    assert not _hits(s, "peg", "bore")
+    assert _hits(s, "peg", "bore", np.array([1.0, 0.0, 0.0]))  # sideways it runs into the wall
