@@ -216,7 +216,7 @@ def build_package(doc, name: Optional[str] = None) -> tuple:
         volume, com, inertia = _mass_properties(shape)
         bb = shape.BoundBox  # (optimalBoundingBox crashes FreeCAD 0.20 on some shapes)
         entry = {"name": pname, "label": part.Label, "mesh": mesh_path, "mesh_sha256": hashlib.sha256(stl).hexdigest(),
-                 "placement": _pose(part.Placement, "assembly"), "fixed": False, "volume": _num(volume * MM ** 3),
+                 "placement": _pose(geometry.placement_of(part), "assembly"), "fixed": False, "volume": _num(volume * MM ** 3),
                  "center_of_mass": _m(com),
                  "bounding_box": {"min": _m((bb.XMin, bb.YMin, bb.ZMin)), "max": _m((bb.XMax, bb.YMax, bb.ZMax))}}
         pf = fr.part_frame_of(part)
@@ -241,7 +241,7 @@ def build_package(doc, name: Optional[str] = None) -> tuple:
     frame_entries = []
     for f in fr.frames_of(doc, kinds=("feature_frame", "grasp_frame", "task_frame")):
         pname = fr.object_name(f.Part)
-        entry = {"name": fr.object_name(f), "role": f.Role, "part": pname, "pose": _pose(f.PoseInPart, pname),
+        entry = {"name": fr.object_name(f), "role": f.Role, "part": pname, "pose": _pose(FreeCAD.Placement(f.PoseInPart), pname),
                  "primitive": _primitive_dict(fr.primitive_of(f)), "stale": bool(f.Stale)}
         if fr.arbench_kind(f) == "grasp_frame":
             entry["approach"] = _unitvec(f.Approach)

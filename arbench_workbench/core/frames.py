@@ -223,7 +223,7 @@ def make_feature_frame(part, subname: str, *, role: str = "feature", name: Optio
     obj.EdgeParameter = float(edge_parameter)
     obj.Offset = _to_offset(offset)
     if picked_point is not None:
-        obj.PickedPoint = part.Placement.inverse().multVec(FreeCAD.Vector(*picked_point))
+        obj.PickedPoint = geometry.placement_of(part).inverse().multVec(FreeCAD.Vector(*picked_point))
         obj.UsePickedPoint = True
     prim = _classify(obj, shape, subname)
     obj.Signature = json.dumps(geometry.signature(prim), sort_keys=True)
@@ -277,12 +277,12 @@ def _classify(obj, shape, subname: str):
 
 def _apply(obj, prim) -> None:
     """Store a primitive's attributes and the frame pose the rules give, with AlignZ and Offset applied."""
-    pose = prim.pose
-    align = obj.AlignZ
+    pose = FreeCAD.Placement(prim.pose)
+    align = FreeCAD.Vector(obj.AlignZ)
     if align.Length > 1e-9:
         z = pose.Rotation.multVec(FreeCAD.Vector(0, 0, 1))
         pose = FreeCAD.Placement(pose.Base, FreeCAD.Rotation(z, geometry.unit(align)).multiply(pose.Rotation))
-    pose = pose.multiply(obj.Offset)
+    pose = pose.multiply(FreeCAD.Placement(obj.Offset))
     obj.PrimitiveType = prim.type
     obj.Primitive = json.dumps(prim.as_dict(), sort_keys=True)
     obj.PoseInPart = pose
@@ -293,7 +293,7 @@ def _apply(obj, prim) -> None:
 
 def _update_placement(obj) -> None:
     if obj.Part is not None:
-        obj.Placement = obj.Part.Placement.multiply(obj.PoseInPart)
+        obj.Placement = geometry.placement_of(obj.Part).multiply(FreeCAD.Placement(obj.PoseInPart))
 
 
 def rebind_frame(obj, shape=None) -> Optional[Problem]:

@@ -64,10 +64,16 @@ class Primitive:
         return out
 
 
+def placement_of(obj) -> FreeCAD.Placement:
+    """A detached copy of obj.Placement: FreeCAD 0.20 writes back (and touches obj) when a method is
+    called on `obj.Placement.Rotation` directly."""
+    return FreeCAD.Placement(obj.Placement)
+
+
 def local_shape(part) -> "Part.Shape":
     """The part's shape expressed in its own part frame (the frame given by `part.Placement`)."""
     shape = part.Shape.copy()
-    shape.Placement = part.Placement.inverse().multiply(shape.Placement)
+    shape.Placement = placement_of(part).inverse().multiply(FreeCAD.Placement(shape.Placement))
     return shape
 
 

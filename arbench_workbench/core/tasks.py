@@ -51,7 +51,7 @@ class Side:
             self.prim = geometry.classify(self.shape, subname)
         except ValueError as exc:
             raise AnnotationError("part '{}': {}".format(part.Label, exc)) from exc
-        pl = part.Placement
+        pl = geometry.placement_of(part)
         self.placement = pl
         p = self.prim
         self.axis = pl.Rotation.multVec(p.axis) if p.axis is not None else None
@@ -301,7 +301,7 @@ def update_task(obj) -> Optional[str]:
     obj.Problem = ""
     tf = obj.TaskFrame
     if tf is not None and tf.Part is not None:
-        local = tf.Part.Placement.Rotation.inverted().multVec(obj.AssemblyDirection)
+        local = geometry.placement_of(tf.Part).Rotation.inverted().multVec(FreeCAD.Vector(obj.AssemblyDirection))
         if (tf.AlignZ - local).Length > 1e-9:
             tf.AlignZ = local
             fr.rebind_frame(tf)
