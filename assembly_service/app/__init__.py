@@ -42,9 +42,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
 
 def _planning_routers() -> list[Any]:
-    from assembly_service.app.routers import graphs  # noqa: PLC0415  (it imports the planner)
+    from assembly_service.app.routers import graphs, plans  # noqa: PLC0415  (they import the planner)
 
-    return [graphs.router]
+    return [graphs.router, plans.router]
 
 
 def _openapi(app: FastAPI) -> dict[str, Any]:

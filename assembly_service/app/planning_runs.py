@@ -15,9 +15,19 @@ from assembly_service.app.problems import ProblemError
 from assembly_service.app.services import Services
 from assembly_service.db.models import AssemblyRow
 from assembly_service.package.models import AssemblyPackage
-from assembly_service.planning.errors import BlockedTaskError, PlanningError, PrecedenceCycleError
-from assembly_service.planning.liaison import LiaisonGraph, liaison_graph
-from assembly_service.planning.precedence import PrecedenceGraph, precedence_graph
+from assembly_service.planning import (
+    BlockedTaskError,
+    CellConfig,
+    LiaisonGraph,
+    Plan,
+    PlanningError,
+    PrecedenceCycleError,
+    PrecedenceGraph,
+    SkillSelectionRules,
+    liaison_graph,
+    make_plan,
+    precedence_graph,
+)
 
 
 def package_of(row: AssemblyRow) -> AssemblyPackage:
@@ -73,3 +83,13 @@ def precedence(services: Services, session: Session, row: AssemblyRow) -> Preced
     row.precedence = graph.model_dump(mode="json")
     session.commit()
     return graph
+
+
+def plan(services: Services, session: Session, row: AssemblyRow, cell: CellConfig | None,
+         rules: SkillSelectionRules | None) -> Plan:
+    """A new plan from the stored precedence graph (computed now if this is the first time)."""
+    graph = precedence(services, session, row)
+    try:
+        return make_plan(package_of(row), meshes_of(services, row), graph, cell=cell, rules=rules)
+    except PlanningError as exc:
+        raise_problem(planning_problem(exc))

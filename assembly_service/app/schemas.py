@@ -7,6 +7,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 
 from assembly_service.package.models import AssemblyPackage
+from assembly_service.planning import CellConfig, Plan, SkillSelectionRules
 
 
 class ApiModel(BaseModel):
@@ -63,3 +64,48 @@ def summary(row: Any) -> dict[str, Any]:
 def detail(row: Any) -> dict[str, Any]:
     meshes = [{"part": m.part, "mesh_sha256": m.mesh_sha256} for m in sorted(row.meshes, key=lambda m: m.part)]
     return {**summary(row), "meshes": meshes, "package": row.package}
+
+
+class PlanRequest(ApiModel):
+    """Options for a new plan; each defaults to the planner's own (the compressor cell, the default rules)."""
+
+    cell: CellConfig | None = Field(default=None, description="the robot cell; default: the compressor cell")
+    rules: SkillSelectionRules | None = Field(default=None, description="skill-selection rules and offsets")
+
+
+class PlanResource(ApiModel):
+    id: str
+    assembly_id: str
+    created_at: datetime
+    plan: Plan
+    links: dict[str, str]
+
+
+class PlanSummary(ApiModel):
+    id: str
+    created_at: datetime
+    sequence: list[str]
+    links: dict[str, str]
+
+
+class PlanList(ApiModel):
+    items: list[PlanSummary]
+    total: int = Field(ge=0)
+
+
+def plan_links(row: Any) -> dict[str, str]:
+    base = f"/v1/plans/{row.id}"
+    links = {"self": base, "assembly": f"/v1/assemblies/{row.assembly_id}"}
+    for entry in row.plan.get("entries", []):
+        links[f"skill:{entry['task']}"] = f"{base}/skills/{entry['task']}"
+    return links
+
+
+def plan_resource(row: Any) -> dict[str, Any]:
+    return {"id": row.id, "assembly_id": row.assembly_id, "created_at": row.created_at, "plan": row.plan,
+            "links": plan_links(row)}
+
+
+def plan_summary(row: Any) -> dict[str, Any]:
+    return {"id": row.id, "created_at": row.created_at, "sequence": row.plan.get("sequence", []),
+            "links": plan_links(row)}

@@ -130,9 +130,32 @@ def run_plan(package: Path, url: str, token: str | None, progress: Progress, tim
 
 def format_plan(assembly: dict[str, Any], precedence: dict[str, Any], plan: dict[str, Any]) -> str:
     """The human-readable summary: the order of tasks and the skill chosen for each, with why."""
-    from assembly_service.cli.plan_format import summary_lines  # noqa: PLC0415
-
-    return "\n".join(summary_lines(assembly, precedence, plan)) + "\n"
+    doc = plan["plan"]
+    exact = "" if precedence.get("feasible_sequences_exact", True) else " (estimated)"
+    lines = [f"assembly '{assembly['name']}' ({assembly['id']}): {len(assembly['parts'])} parts, "
+             f"{len(assembly['tasks'])} tasks, {len(precedence.get('edges', []))} precedence edges, "
+             f"{doc.get('feasible_sequences')} feasible sequences{exact}",
+             f"plan {plan['id']} (GET {plan['links']['self']})", "sequence:"]
+    entries = {e["task"]: e for e in doc.get("entries", [])}
+    width = max((len(t) for t in doc.get("sequence", [])), default=4)
+    for i, task in enumerate(doc.get("sequence", []), 1):
+        e = entries.get(task, {})
+        change = " [tool change]" if e.get("tool_change") else ""
+        lines.append(f"  {i}. {task:<{width}}  {e.get('type', '?'):<6} {e.get('moving_part', '?')} -> "
+                     f"{e.get('fixed_part', '?')}  skill {e.get('skill', '?')}{change}")
+        reason = (e.get("selection") or {}).get("reason")
+        if reason:
+            lines.append(f"     why: {reason}")
+        process = e.get("process_parameters")
+        if process:
+            units = {"insertion_force": "N", "dither_amplitude": "N m"}
+            shown = [f"{k.replace('_', ' ')} {process[k]:.4g} {u}" for k, u in units.items()
+                     if isinstance(process.get(k), (int, float))]
+            if shown:
+                lines.append(f"     process ({process.get('source', 'fuzzy')}): " + ", ".join(shown))
+    for w in doc.get("warnings", []):
+        lines.append(f"warning: {w}")
+    return "\n".join(lines) + "\n"
 
 
 def write_atomic(path: Path, text: str) -> None:

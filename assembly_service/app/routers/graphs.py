@@ -12,8 +12,7 @@ from assembly_service.app.problems import responses
 from assembly_service.app.routers.assemblies import get_assembly_row
 from assembly_service.app.services import Services, get_services, get_session
 from assembly_service.db.models import AssemblyRow
-from assembly_service.planning.liaison import LiaisonGraph
-from assembly_service.planning.precedence import PrecedenceGraph
+from assembly_service.planning import LiaisonGraph, PrecedenceGraph
 
 router = APIRouter(prefix="/v1/assemblies", tags=["graphs"])
 
