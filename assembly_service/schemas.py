@@ -2,7 +2,13 @@
 from pydantic import BaseModel
 
 from assembly_service.package.models import AssemblyPackage
+from assembly_service.planning import CellConfig, LiaisonGraph, Plan, PrecedenceGraph, SkillSelectionRules
 
 SCHEMAS: dict[str, type[BaseModel]] = {
     "assembly.schema.json": AssemblyPackage,
+    "plan.schema.json": Plan,
+    "cell.schema.json": CellConfig,
+    "skill-selection-rules.schema.json": SkillSelectionRules,
+    "liaison-graph.schema.json": LiaisonGraph,
+    "precedence-graph.schema.json": PrecedenceGraph,
 }

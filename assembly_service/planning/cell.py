@@ -22,7 +22,7 @@ TaskType = Literal["insert", "place", "screw"]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class CellFrame(_Model):

@@ -25,7 +25,7 @@ ATOMIC_SKILLS = ("move_cartesian", "move_cartesian_symmetric", "guarded_cartesia
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 def _default_candidates() -> dict[str, list[str]]:
