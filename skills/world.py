@@ -57,6 +57,26 @@ class WorldFrame(_Model):
     approach: Vec3 | None = Field(default=None, description="grasp approach direction in this frame's axes")
 
 
+    def tcp_offset(self) -> np.ndarray:
+        """4x4 pose, in this frame's axes, that a gripper's TCP takes to grasp here: its z along
+        `approach` (the frame's z if none), by the smallest rotation; a reversed z turns about y."""
+        R = np.eye(3)
+        if self.approach is not None:
+            a = np.asarray(self.approach, dtype=float)
+            a /= np.linalg.norm(a)
+            axis = np.cross([0.0, 0.0, 1.0], a)
+            s, c = float(np.linalg.norm(axis)), float(a[2])
+            if s < 1e-9:
+                R = np.eye(3) if c > 0 else np.diag([-1.0, 1.0, -1.0])
+            else:
+                k = axis / s
+                K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+                R = np.eye(3) + s * K + (1 - c) * K @ K
+        T = np.eye(4)
+        T[:3, :3] = R
+        return T
+
+
 class WorldPart(_Model):
     name: str = Field(min_length=1)
     mesh: str = Field(description="STL path in meters, in the part frame; relative paths resolve against mesh_root")

@@ -5,7 +5,7 @@ Each builder only fills a declarative spec (parameters, constraints, monitors); 
 from __future__ import annotations
 
 from skills.atomic.spec import AtomicSkillSpec, FrameRef
-from skills.world import Pose
+from skills.world import Pose, WorldFrame
 
 MOVE_SPEED = 0.15          # m/s per Cartesian axis
 MOVE_ANGULAR_SPEED = 0.6   # rad/s per axis
@@ -18,6 +18,18 @@ FORCE_GAINS = [0.001, 0.001, 0.001, 0.02, 0.02, 0.02]
 def offset_z(dz: float) -> Pose:
     """An offset along a frame's own z (negative: back out along an approach that points along +z)."""
     return Pose(xyz=[0.0, 0.0, dz], wxyz=[1.0, 0.0, 0.0, 0.0])
+
+
+def grasp_goal(frame: WorldFrame, standoff: float = 0.0) -> tuple[str, Pose]:
+    """(goal frame, offset) for the TCP at a grasp frame, backed off `standoff` m against the approach."""
+    T = frame.tcp_offset()
+    T[:3, 3] = -standoff * T[:3, 2]
+    return frame.name, Pose.from_matrix(T)
+
+
+def above(distance: float) -> Pose:
+    """Offset for a task frame facing a hole frame (z out of the hole): `distance` above its mouth, z into it."""
+    return Pose(xyz=[0.0, 0.0, distance], wxyz=[0.0, 0.0, 1.0, 0.0])
 
 
 def _speed_limits(frame: str) -> list[dict]:
@@ -44,7 +56,7 @@ def _hold(frame: str) -> list[dict]:
     ]
 
 
-def move_cartesian(goal: str, frame: str = "tcp", offset: Pose | None = None, symmetric: bool = False,
+def move_cartesian(goal: str, offset: Pose | None = None, frame: str = "tcp", symmetric: bool = False,
                    speed: float = MOVE_SPEED, angular_speed: float = MOVE_ANGULAR_SPEED, gain: float = MOVE_GAIN,
                    position_tolerance: float = 5e-4, angle_tolerance: float = 5e-3, timeout: float = 20.0,
                    name: str | None = None) -> AtomicSkillSpec:
@@ -72,8 +84,8 @@ def move_cartesian(goal: str, frame: str = "tcp", offset: Pose | None = None, sy
     )
 
 
-def move_cartesian_symmetric(goal: str, frame: str, **kw) -> AtomicSkillSpec:
-    return move_cartesian(goal, frame, symmetric=True, **kw)
+def move_cartesian_symmetric(goal: str, offset: Pose | None = None, frame: str = "tcp", **kw) -> AtomicSkillSpec:
+    return move_cartesian(goal, offset, frame, symmetric=True, **kw)
 
 
 def guarded_cartesian(frame: str = "tcp", speed: float = 0.02, force_threshold: float = 10.0,

@@ -89,7 +89,7 @@ class SkillRunner:
             (f.name for f in part.frames if f.role == "grasp"), None)
         if grasp is None:
             raise SkillError(f"held part '{held}' has no grasp frame")
-        T_part_grasp = frames[grasp].pose.matrix()
+        T_part_grasp = frames[grasp].pose.matrix() @ frames[grasp].tcp_offset()
         T_part_frame = np.eye(4) if name == held else frames[name].pose.matrix()
         return np.linalg.inv(T_part_grasp) @ T_part_frame
 

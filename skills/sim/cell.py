@@ -1,164 +1,135 @@
-"""A robot cell around the compressor: the world (parts, meshes, frames), the analytic contact pairs,
-and the robot base placed so both rotors, the lid and the housing are in reach.
+"""The robot cell around the compressor sample: the world the atomic skills run against.
 
-The geometry matches the compressor sample (bores Ø61.10/Ø75.58 × 192 mm, rotors Ø61.00/Ø75.50 ×
-192 mm with a Ø20 mm shaft on top, a lid with two chamfered holes). It is built with trimesh, so
-tests and benchmarks run before (and independently of) the CAD package. Frame conventions are the
-contact model's: a rotor's `*_tip` frame sits on the tip face with z out of the tip (the insertion
-direction); a bore frame sits at the mouth with z out of the hole. Grasp frames have z along the
-approach (pointing down for a top grasp), so the TCP's z coincides with it when grasped.
+`compressor_cell()` reads the committed assembly package (cad_samples/compressor/package: plain JSON
+and STL meshes, read directly so `skills` stays independent of `assembly_service`) and lays out a cell:
+the fixture and the housing where the package puts them (world = assembly frame), the rotors and the
+lid presented upright on a shelf beside it, and the robot base placed so that every grasp, pre-hole
+and insertion pose is well inside the iiwa's reach and joint limits.
+
+Frame conventions are the package's: a grasp frame's `approach` (in its own axes) is the direction the
+TCP's z must point when grasping; a task frame sits on the peg face with z along the insertion; a
+bore frame sits at the mouth with z out of the hole (the contact model's PegInHole convention).
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from skills.world import FramedPose, Pose, WorldFrame, WorldModel, WorldPart
 
-DOWN = [0.0, 0.0, 1.0, 0.0]   # wxyz of a 180° turn about y: z points down, x along −x (the tool-down TCP)
+REPO_ROOT = Path(__file__).resolve().parents[2]
+COMPRESSOR_PACKAGE = REPO_ROOT / "cad_samples" / "compressor" / "package"
 IDENTITY = [1.0, 0.0, 0.0, 0.0]
+FLIP_Y = [0.0, 0.0, 1.0, 0.0]  # 180° about y: z → −z, x → −x
 
-HOUSING_HEIGHT = 0.21
-BORE_DEPTH = 0.192
-CHAMFER = 0.001
-SHAFT_DIAMETER = 0.020
-SHAFT_LENGTH = 0.060
-GRASP_BELOW_SHAFT_TOP = 0.02
-LID_THICKNESS = 0.02
-LID_HOLE_DIAMETER = 0.026
-
-
-@dataclass(frozen=True)
-class RotorSpec:
-    name: str
-    diameter: float
-    bore_diameter: float
-    length: float
-    bore_x: float
-    stand_xy: tuple[float, float]  # where it stands on the table before it is picked
-    insertion_force: float   # paper 4 Table II (N, negative: pushing in)
-    dither_amplitude: float  # N m
-
-    @property
-    def clearance(self) -> float:
-        return self.bore_diameter - self.diameter
-
-
-ROTORS = (
-    RotorSpec("small_rotor", 0.061, 0.0611, 0.192, -0.045, (-0.05, -0.28), -31.1, 1.13),
-    RotorSpec("big_rotor", 0.0755, 0.07558, 0.192, 0.045, (0.07, -0.28), -33.5, 1.33),
-)
-# The rotors wait upright on a parts shelf above the housing's top plane (the analytic bore models the
-# housing as the half-space below its mouth plane, so a rotor beside and below it would be "inside").
-SHELF_HEIGHT = 0.22
+# Where the cell presents the loose parts (world xyz of their part frames). The shelf is above the
+# housing's top plane: the analytic bore treats the housing as the half-space below its mouth, so a
+# rotor standing beside and below that plane would count as inside it.
+SHELF_HEIGHT = 0.25
+START_POSITIONS = {"small_rotor": (-0.06, -0.26, SHELF_HEIGHT), "big_rotor": (0.07, -0.26, SHELF_HEIGHT),
+                   "lid": (0.0, 0.30, SHELF_HEIGHT)}
 ROBOT_BASE_XYZ = (-0.45, 0.0, 0.0)
-# a tool-down configuration in front of the robot, clear of every limit
-HOME_Q = (0.0, 0.55, 0.0, -1.45, 0.0, math.pi - 2.0, 0.0)
+# a tool-down configuration above the housing, clear of every limit
+HOME_Q = (0.0, 0.45, 0.0, -1.45, 0.0, math.pi - 1.9, 0.0)
+CELL_CONTACT_STIFFNESS = 1.0e5  # N/m: steel on aluminium through the gripper's and arm's compliance
+
+# Table II of paper 4 (the fuzzy layer infers these; the tests use the published values)
+TABLE_II = {"small_rotor": {"insertion_force": -31.1, "dither_amplitude": 1.13},
+            "big_rotor": {"insertion_force": -33.5, "dither_amplitude": 1.33}}
+
+
+@dataclass
+class InsertTask:
+    """The application parameters of one insert task, read from the package."""
+
+    name: str
+    part: str
+    grasp_frame: str
+    task_frame: str
+    hole_part: str
+    hole_frame: str
+    peg_diameter: float
+    hole_diameter: float
+    depth: float
+    peg_chamfer: float
+    hole_chamfer: float
+
+
+@dataclass
+class PlaceTask:
+    name: str
+    part: str
+    grasp_frame: str
+    task_frame: str
+    seat_part: str
+    seat_frame: str
 
 
 @dataclass
 class Cell:
     world: WorldModel
-    rotors: tuple[RotorSpec, ...]
     home_q: np.ndarray
+    inserts: dict[str, InsertTask]
+    places: dict[str, PlaceTask]
     pairs: list = field(default_factory=list)
 
-    def rotor(self, name: str) -> RotorSpec:
-        return next(r for r in self.rotors if r.name == name)
+    def insert_for(self, part: str) -> InsertTask:
+        return next(t for t in self.inserts.values() if t.part == part)
 
 
-def _frame(name: str, xyz, wxyz=IDENTITY, role: str = "feature") -> WorldFrame:
-    return WorldFrame(name=name, role=role, pose=Pose(xyz=list(xyz), wxyz=list(wxyz)))
+def _pose(d: dict) -> Pose:
+    return Pose(xyz=d["xyz"], wxyz=d["wxyz"])
 
 
-def _cyl(radius: float, height: float, z0: float = 0.0, sections: int = 96) -> trimesh.Trimesh:
-    m = trimesh.creation.cylinder(radius=radius, height=height, sections=sections)
-    m.apply_translation([0, 0, z0 + height / 2])
-    return m
-
-
-def _housing_mesh() -> trimesh.Trimesh:
-    box = trimesh.creation.box(extents=[0.26, 0.14, HOUSING_HEIGHT])
-    box.apply_translation([0, 0, HOUSING_HEIGHT / 2])
-    cuts = [_cyl(r.bore_diameter / 2, BORE_DEPTH + 0.01, HOUSING_HEIGHT - BORE_DEPTH, 128) for r in ROTORS]
-    for c, r in zip(cuts, ROTORS):
-        c.apply_translation([r.bore_x, 0, 0])
-    return trimesh.boolean.difference([box, *cuts], engine="manifold")
-
-
-def _rotor_mesh(r: RotorSpec) -> trimesh.Trimesh:
-    body = _cyl(r.diameter / 2, r.length, 0.0, 128)
-    shaft = _cyl(SHAFT_DIAMETER / 2, SHAFT_LENGTH, r.length - 0.001, 48)
-    return trimesh.boolean.union([body, shaft], engine="manifold")
-
-
-def _lid_mesh() -> trimesh.Trimesh:
-    plate = trimesh.creation.box(extents=[0.26, 0.14, LID_THICKNESS])
-    plate.apply_translation([0, 0, LID_THICKNESS / 2])
-    holes = []
-    for r in ROTORS:
-        h = _cyl(LID_HOLE_DIAMETER / 2, LID_THICKNESS + 0.01, -0.005, 48)
-        h.apply_translation([r.bore_x, 0, 0])
-        holes.append(h)
-    return trimesh.boolean.difference([plate, *holes], engine="manifold")
-
-
-def compressor_cell(mesh_dir: Path, with_pairs: bool = True) -> Cell:
-    """The compressor cell. Meshes (m, part frames) are written to `mesh_dir` once."""
-    mesh_dir = Path(mesh_dir)
-    mesh_dir.mkdir(parents=True, exist_ok=True)
-    meshes = {"housing": _housing_mesh, "lid": _lid_mesh,
-              **{r.name: (lambda r=r: _rotor_mesh(r)) for r in ROTORS}}
-    for name, make in meshes.items():
-        path = mesh_dir / f"{name}.stl"
-        if not path.exists():
-            tmp = path.with_suffix(".tmp.stl")
-            make().export(tmp)
-            tmp.replace(path)
-    at = lambda xyz: FramedPose(xyz=list(xyz), wxyz=IDENTITY, relative_to="world")  # noqa: E731
-    housing_frames = []
-    for r in ROTORS:
-        short = r.name.split("_")[0]
-        housing_frames.append(_frame(f"{short}_bore", (r.bore_x, 0.0, HOUSING_HEIGHT)))
-        housing_frames.append(_frame(f"{short}_bore_bottom", (r.bore_x, 0.0, HOUSING_HEIGHT - BORE_DEPTH)))
-    housing_frames.append(_frame("housing_top", (0.0, 0.0, HOUSING_HEIGHT)))
-    parts = [
-        WorldPart(name="housing", mesh="housing.stl", pose=at((0.0, 0.0, 0.0)), fixed=True, material="cast_iron",
-                  frames=housing_frames),
-    ]
-    for r in ROTORS:
-        top = r.length + SHAFT_LENGTH
-        parts.append(WorldPart(
-            name=r.name, mesh=f"{r.name}.stl", pose=at((r.stand_xy[0], r.stand_xy[1], SHELF_HEIGHT)), material="steel",
-            mass=1.5, symmetry_frame=f"{r.name}_axis",
-            frames=[_frame(f"{r.name}_grasp", (0, 0, top - GRASP_BELOW_SHAFT_TOP), DOWN, role="grasp"),
-                    _frame(f"{r.name}_tip", (0, 0, 0), DOWN, role="task"),
-                    _frame(f"{r.name}_axis", (0, 0, 0))]))
-    parts.append(WorldPart(
-        name="lid", mesh="lid.stl", pose=at((0.0, 0.28, SHELF_HEIGHT)), material="aluminium", mass=0.8,
-        frames=[_frame("lid_grasp", (0, 0, LID_THICKNESS), DOWN, role="grasp"),
-                _frame("lid_bottom", (0, 0, 0), DOWN, role="task")]))
-    world = WorldModel(mesh_root=str(mesh_dir), parts=parts,
+def compressor_cell(package_dir: Path = COMPRESSOR_PACKAGE, with_pairs: bool = True) -> Cell:
+    """The compressor cell from its assembly package (start state: loose parts on the shelf)."""
+    package_dir = Path(package_dir)
+    doc = json.loads((package_dir / "assembly.json").read_text())
+    frames_by_part: dict[str, list[WorldFrame]] = {}
+    for f in doc["frames"]:
+        frames_by_part.setdefault(f["part"], []).append(WorldFrame(
+            name=f["name"], role=f["role"], pose=_pose(f["pose"]), approach=f.get("approach")))
+    parts = []
+    for p in doc["parts"]:
+        xyz = START_POSITIONS.get(p["name"], p["placement"]["xyz"])
+        wxyz = IDENTITY if p["name"] in START_POSITIONS else p["placement"]["wxyz"]
+        symmetry = (p.get("symmetry") or {}).get("frame")
+        parts.append(WorldPart(name=p["name"], mesh=p["mesh"], fixed=p["fixed"], mass=p.get("mass"),
+                               material=(p.get("material") or {}).get("name"), symmetry_frame=symmetry,
+                               pose=FramedPose(xyz=list(xyz), wxyz=list(wxyz), relative_to="world"),
+                               frames=frames_by_part.get(p["name"], [])))
+    world = WorldModel(mesh_root=str(package_dir), parts=parts,
                        robot_base=FramedPose(xyz=list(ROBOT_BASE_XYZ), wxyz=IDENTITY, relative_to="world"))
-    cell = Cell(world=world, rotors=ROTORS, home_q=np.array(HOME_Q))
+    inserts, places = {}, {}
+    for t in doc["tasks"]:
+        prm = t["parameters"]
+        if t["type"] == "insert":
+            inserts[t["name"]] = InsertTask(t["name"], t["moving_part"], t["grasp_frame"], t["task_frame"],
+                                            t["fixed_part"], t["fixed_frame"], prm["peg_diameter"],
+                                            prm["hole_diameter"], prm["insertion_length"], prm.get("peg_chamfer", 0.0),
+                                            prm.get("hole_chamfer", 0.0))
+        elif t["type"] == "place":
+            places[t["name"]] = PlaceTask(t["name"], t["moving_part"], t["grasp_frame"], t["task_frame"],
+                                          t["fixed_part"], t["fixed_frame"])
+    cell = Cell(world=world, home_q=np.array(HOME_Q), inserts=inserts, places=places)
     if with_pairs:
-        cell.pairs = rotor_pairs()
+        cell.pairs = insert_pairs(cell)
     return cell
 
 
-def rotor_pairs() -> list:
-    """The analytic peg/bore pairs of the two rotors (the contact model's PegInHole)."""
+def insert_pairs(cell: Cell) -> list:
+    """The contact model's analytic peg/bore pair for every insert task."""
     from skills.contact import PegInHole
 
-    return [PegInHole.from_diameters(r.name, f"{r.name}_tip", "housing", f"{r.name.split('_')[0]}_bore",
-                                     peg_diameter=r.diameter, hole_diameter=r.bore_diameter, hole_depth=BORE_DEPTH,
-                                     peg_chamfer=CHAMFER, hole_chamfer=CHAMFER, peg_length=r.length,
-                                     top_face_width=0.04)
-            for r in ROTORS]
+    return [PegInHole.from_diameters(t.part, t.task_frame, t.hole_part, t.hole_frame, peg_diameter=t.peg_diameter,
+                                     hole_diameter=t.hole_diameter, hole_depth=t.depth, peg_chamfer=t.peg_chamfer,
+                                     # a sharp bore edge as a 0.05 mm chamfer: PegInHole needs non-degenerate segments
+                                     hole_chamfer=max(t.hole_chamfer, 5e-5), peg_length=t.depth, top_face_width=0.04)
+            for t in cell.inserts.values()]
 
 
 @dataclass
@@ -170,9 +141,6 @@ class CellSim:
     contact: object
     sim: object
     runner: object
-
-
-CELL_CONTACT_STIFFNESS = 1.0e5  # N/m: steel on cast iron through the gripper's and arm's compliance
 
 
 def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tuple[float, float] = (0.0, 0.0),

@@ -171,7 +171,8 @@ class Simulator:
                     self.contact.set_held(None)
 
     def _attach(self) -> None:
-        """Grasp the part whose grasp frame is within tolerance of the TCP, keeping the pose error."""
+        """Grasp the part whose grasp frame is within tolerance of the TCP (its z along the frame's approach),
+        keeping whatever pose error the grasp had."""
         tcp = self.T_world_tcp
         best: tuple[float, str, dict[str, float]] | None = None
         for part in self.world.parts:
@@ -180,7 +181,7 @@ class Simulator:
             for fr in part.frames:
                 if fr.role != "grasp":
                     continue
-                G = self.part_pose[part.name] @ fr.pose.matrix()
+                G = self.part_pose[part.name] @ fr.pose.matrix() @ fr.tcp_offset()
                 dist = float(np.linalg.norm(G[:3, 3] - tcp[:3, 3]))
                 angle = float(np.arccos(np.clip(G[:3, 2] @ tcp[:3, 2], -1.0, 1.0)))
                 if dist <= self.cfg.grasp_position_tolerance and angle <= self.cfg.grasp_angle_tolerance:
