@@ -19,12 +19,15 @@ def live_url(tmp_path_factory):
         yield url
 
 
-def _known_assembly(url: str) -> str:
-    """An assembly to find, so the id-taking routes see real rows as well as unknown ids."""
+def _known_ids(url: str) -> dict[str, str]:
+    """An assembly and a plan to find, so the id-taking routes see real rows as well as unknown ids."""
     resp = httpx.post(f"{url}/v1/assemblies", content=stack_package(name="for_schemathesis").zip(),
                       headers={"content-type": "application/zip"}, timeout=30)
     resp.raise_for_status()
-    return resp.json()["id"]
+    assembly = resp.json()["id"]
+    plan = httpx.post(f"{url}/v1/assemblies/{assembly}/plans", timeout=30)
+    plan.raise_for_status()
+    return {"assembly_id": assembly, "plan_id": plan.json()["id"], "task": "place_cap"}
 
 
 def test_upload_and_read_over_real_http(live_url):
@@ -57,7 +60,7 @@ def test_api_conforms_to_its_live_schema(live_url):
     assert {f"{op.method.upper()} {op.path}" for op in operations} >= {
         "POST /v1/assemblies", "GET /v1/assemblies", "GET /v1/assemblies/{assembly_id}",
         "DELETE /v1/assemblies/{assembly_id}", "GET /v1/assemblies/{assembly_id}/precedence-graph", "GET /healthz"}
-    known = _known_assembly(live_url)
+    known = _known_ids(live_url)
     calls: list[str] = []
     # DELETE last, so it cannot remove the known assembly before the other routes read it.
     for op in sorted(operations, key=lambda o: o.method.lower() == "delete"):
@@ -65,12 +68,13 @@ def test_api_conforms_to_its_live_schema(live_url):
         @settings(max_examples=EXAMPLES_PER_OPERATION, deadline=None, derandomize=True,
                   suppress_health_check=list(HealthCheck), database=None)
         def exercise(case, use_known: bool) -> None:
-            if use_known and case.path_parameters and "assembly_id" in case.path_parameters:
-                case.path_parameters["assembly_id"] = known
+            if use_known and case.path_parameters:
+                case.path_parameters.update({k: v for k, v in known.items() if k in case.path_parameters})
             response = case.call_and_validate(checks=CHECKS, timeout=30)
             calls.append(f"{op.method.upper()} {op.path} -> {response.status_code}")
 
         exercise()
+    assert "GET /v1/plans/{plan_id}/skills/{task} -> 200" in calls and "GET /v1/plans/{plan_id} -> 200" in calls
     statuses = {c.rsplit(" ", 1)[-1] for c in calls}
     assert "200" in statuses and "404" in statuses and "422" in statuses, sorted(set(calls))
     assert len(calls) >= len(operations)
