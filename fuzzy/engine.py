@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -21,7 +22,7 @@ from fuzzy.spec import RuleBaseSpec
 BATCH_CHUNK = 2048  # rows per block in the batch path: keeps the (rows, sets, samples) block ~8 MB
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class RuleFiring:
     """One rule's activation: `strength` is its antecedent's degree (0..1), `activation` = weight * strength."""
 
@@ -34,17 +35,33 @@ class RuleFiring:
 
 @dataclass(slots=True)
 class InferenceResult:
-    """Crisp outputs, every rule's firing, the clamped inputs and, on request, the aggregated sets."""
+    """Crisp outputs, every rule's firing strength, the clamped inputs and, on request, the aggregated sets.
+
+    `firing` is built on first access (from `strengths`), which keeps a single inference cheap."""
 
     inputs: dict[str, float]
     outputs: dict[str, float]
-    firing: list[RuleFiring]
+    strengths: list[float]  # antecedent degree of each rule, in rule order
     clamped: list[str] = field(default_factory=list)
     # output name -> {"universe": [...], "membership": [...]}, only with infer(..., explain=True)
     aggregated: dict[str, dict[str, list[float]]] | None = None
+    _rules: tuple[tuple[str, ...], tuple[float, ...]] = field(default=((), ()), repr=False, compare=False)
+    _firing: list[RuleFiring] | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def firing(self) -> list[RuleFiring]:
+        if self._firing is None:
+            texts, weights = self._rules
+            self._firing = [RuleFiring(i, t, s, w, s * w)
+                            for i, (t, w, s) in enumerate(zip(texts, weights, self.strengths))]
+        return self._firing
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        """JSON-ready: inputs, outputs, clamped, rules (index, rule, strength, weight, activation), aggregated."""
+        return {"inputs": dict(self.inputs), "outputs": dict(self.outputs), "clamped": list(self.clamped),
+                "rules": [{"index": f.index, "rule": f.text, "strength": f.strength, "weight": f.weight,
+                           "activation": f.activation} for f in self.firing],
+                "aggregated": self.aggregated}
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,6 +89,7 @@ class RuleBase:
         self._compile_inputs()
         self._compile_rules()
         self._outputs = [self._compile_output(k) for k in range(len(spec.outputs))]
+        self._compile_single()
 
     # ---- compilation ----------------------------------------------------------------------------
     def _compile_inputs(self) -> None:
@@ -171,25 +189,61 @@ class RuleBase:
             s = np.where(self._is_and, s, picked.max(axis=-1))
         return s
 
+    def _compile_single(self) -> None:
+        """Plain-Python tables for one inference: at this size, list arithmetic beats numpy calls."""
+        self._py_gauss = [(int(c), float(cc), float(k)) for c, cc, k in zip(self._gauss_col, self._gauss_c, self._gauss_k)]
+        one, zero = 2 * self._n_sets, 2 * self._n_sets + 1
+        self._py_rules = []
+        for row, is_and in zip(self._rule_idx.tolist(), self._is_and.tolist()):
+            used = [i for i in row if i not in (one, zero)]
+            self._py_rules.append((itemgetter(*used) if len(used) > 1 else None, used[0], is_and))
+        # Every output's term curves in one (O, T, N) block (zero curves pad the shorter outputs: they
+        # never win the max), and (O, N, 2) [samples, ones] so one matmul gives moments and areas.
+        t_max = max(len(o.term_rules) for o in self._outputs)
+        self._term_getters = []
+        for o in self._outputs:
+            for t in o.term_rules:
+                self._term_getters.append(itemgetter(*t) if len(t) > 1 else
+                                          (lambda a, i=int(t[0]): (a[i],)) if len(t) else None)
+            self._term_getters += [None] * (t_max - len(o.term_rules))
+        n_out, n = len(self._outputs), self.spec.resolution
+        self._stack_shape = (n_out, t_max, 1)
+        self._stack_curves = np.zeros((n_out, t_max, n))
+        self._stack_weights = np.ones((n_out, n, 2))
+        for k, o in enumerate(self._outputs):
+            self._stack_curves[k, :len(o.term_rules)] = o.curves
+            self._stack_weights[k, :, 0] = o.samples
+        self._texts = tuple(self.rule_texts)
+        self._weights_tuple = tuple(self._weights_list)
+
     def infer(self, inputs: Mapping[str, float], *, clamp: bool = False, explain: bool = False) -> InferenceResult:
         """Infer every output for one input; raises OutOfRangeError outside a universe unless `clamp`."""
-        self._check_names(inputs)
+        if len(inputs) != len(self.input_names) or any(n not in inputs for n in self.input_names):
+            self._check_names(inputs)
         clamped: list[str] = []
         values = [self._checked(n, float(inputs[n]), clamp, clamped) for n in self.input_names]
-        s = self._strengths(self._memberships(np.array(values)))
-        act = s * self.weights
-        outputs, aggregated = {}, {} if explain else None
-        for out in self._outputs:
-            cuts = np.array([act[t].max() if len(t) else 0.0 for t in out.term_rules])
-            agg = np.minimum(cuts[:, None], out.curves).max(axis=0)
-            total = agg.sum()
-            outputs[out.name] = float(agg @ out.samples / total) if total > 0 else out.midpoint
-            if explain:
-                aggregated[out.name] = {"universe": out.samples.tolist(), "membership": agg.tolist()}
-        s_list, a_list = s.tolist(), act.tolist()
-        firing = [RuleFiring(i, t, s_list[i], w, a_list[i])
-                  for i, (t, w) in enumerate(zip(self.rule_texts, self._weights_list))]
-        return InferenceResult(dict(zip(self.input_names, values)), outputs, firing, clamped, aggregated)
+        if self._all_gauss:
+            mu = [math.exp(k * (values[c] - cc) ** 2) for c, cc, k in self._py_gauss]
+        else:
+            mu = self._memberships(np.array(values)).tolist()
+        ext = mu + [1.0 - m for m in mu]
+        strengths = []
+        for getter, first, is_and in self._py_rules:
+            if getter is None:
+                strengths.append(ext[first])
+            else:
+                strengths.append(min(getter(ext)) if is_and else max(getter(ext)))
+        act = [s * w for s, w in zip(strengths, self._weights_list)]
+        cuts = [max(g(act)) if g is not None else 0.0 for g in self._term_getters]
+        agg = np.minimum(np.array(cuts).reshape(self._stack_shape), self._stack_curves).max(axis=1)  # (O, N)
+        sums = (agg[:, None, :] @ self._stack_weights).tolist()  # (O, 1, 2): moment, area
+        outputs = {o.name: (m / a if a > 0 else o.midpoint) for o, ((m, a),) in zip(self._outputs, sums)}
+        aggregated = None
+        if explain:
+            aggregated = {o.name: {"universe": o.samples.tolist(), "membership": agg[k].tolist()}
+                          for k, o in enumerate(self._outputs)}
+        return InferenceResult(dict(zip(self.input_names, values)), outputs, strengths, clamped, aggregated,
+                               (self._texts, self._weights_tuple))
 
     # ---- batch inference ------------------------------------------------------------------------
     def _input_matrix(self, inputs: Mapping[str, Any], clamp: bool) -> tuple[np.ndarray, dict[str, np.ndarray]]:

@@ -23,5 +23,5 @@ class OutOfRangeError(FuzzyError, ValueError):
         self.range = (float(range[0]), float(range[1]))
         super().__init__(
             f"input {variable!r} = {value!r} is outside its universe "
-            f"[{self.range[0]:g}, {self.range[1]:g}]; pass clamp=True to clamp it"
+            f"[{self.range[0]:g}, {self.range[1]:g}] (clamp=True, or --clamp on the CLI, clamps it)"
         )
