@@ -126,32 +126,42 @@ class Scene:
 
 @dataclass
 class Sweep:
-    """The eroded moving part swept along a translation: a triangle soup, its AABB, and the start mesh."""
+    """The eroded moving part swept along a translation: a triangle soup of its boundary, and its AABB."""
 
     part: str
     direction: np.ndarray
     length: float
     soup: fcl.CollisionObject
-    start: fcl.CollisionObject
     lo: np.ndarray
     hi: np.ndarray
+    start_vertices: np.ndarray
+    faces: np.ndarray
+    _start: fcl.CollisionObject | None = None
+
+    @property
+    def start(self) -> fcl.CollisionObject:
+        """The eroded part at its assembled pose (built on first use: only the needle test needs it)."""
+        if self._start is None:
+            self._start = world_object(bvh(self.start_vertices, self.faces))
+        return self._start
 
 
 def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance: float) -> Sweep:
     v0 = g.eroded(tolerance)
     faces = np.asarray(g.mesh.faces)
-    shift = direction * length
-    v1 = v0 + shift
-    edges = _silhouette_edges(g.mesh, direction)
+    along = np.asarray(g.mesh.face_normals) @ direction
     n = len(v0)
+    edges = _silhouette_edges(g.mesh, direction)
     quads = np.concatenate([
         np.stack([edges[:, 0], edges[:, 1], edges[:, 1] + n], axis=1),
         np.stack([edges[:, 0], edges[:, 1] + n, edges[:, 0] + n], axis=1),
     ]) if len(edges) else np.zeros((0, 3), dtype=np.int64)
-    verts = np.concatenate([v0, v1])
-    tris = np.concatenate([faces, faces + n, quads])
+    # The swept volume's boundary: faces looking back at the start, faces looking ahead at the end,
+    # and the silhouette edges' extrusions.
+    verts = np.concatenate([v0, v0 + direction * length])
+    tris = np.concatenate([faces[along <= 0], faces[along >= 0] + n, quads])
     lo, hi = verts.min(axis=0), verts.max(axis=0)
-    return Sweep(g.name, direction, length, world_object(bvh(verts, tris)), world_object(bvh(v0, faces)), lo, hi)
+    return Sweep(g.name, direction, length, world_object(bvh(verts, tris)), lo, hi, v0, faces)
 
 
 def sweep_hits(scene: Scene, sweep: Sweep, obstacle: str) -> bool:
@@ -182,7 +192,11 @@ def _silhouette_edges(mesh: trimesh.Trimesh, direction: np.ndarray, eps: float =
     edges_sorted = np.asarray(mesh.edges_sorted)
     uniq, counts = np.unique(edges_sorted, axis=0, return_counts=True)
     chosen.append(uniq[counts == 1])
-    return np.concatenate(chosen).astype(np.int64) if chosen else np.zeros((0, 2), dtype=np.int64)
+    edges = np.concatenate(chosen).astype(np.int64)
+    # An edge along the direction extrudes to nothing (the long edges of a cylinder swept along its axis).
+    vec = np.asarray(mesh.vertices)[edges[:, 1]] - np.asarray(mesh.vertices)[edges[:, 0]]
+    keep = np.linalg.norm(np.cross(vec, direction), axis=1) > eps * np.maximum(np.linalg.norm(vec, axis=1), eps)
+    return edges[keep]
 
 
 def _perpendicular(d: np.ndarray) -> np.ndarray:

@@ -1,0 +1,114 @@
+"""`arbench bench planner`: the planner's figures, each beside a baseline from the same run.
+
+- compressor_cold_ms: upload + precedence graph + plan through the service's ASGI app, on a fresh
+  app and data directory each time (median of COLD_RUNS); baseline: the same work in-process,
+  without HTTP or the database (compressor_direct_ms).
+- compressor_warm_ms: the same requests again on the same app (the upload is then a duplicate, the
+  graph is stored), median of WARM_RUNS.
+- precedence_30_s / precedence_100_s: the generated plate-and-pin stack, with the AABB broad phase;
+  baselines: the same sweep on all pairs, no broad phase (precedence_*_all_pairs_s).
+- collision_queries_100 (and _all_pairs): narrow-phase python-fcl queries for the 100-part stack.
+"""
+from __future__ import annotations
+
+import io
+import statistics
+import tempfile
+import time
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from assembly_service.planning import generated_stack, load_package_dir, make_plan, precedence_graph
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+COMPRESSOR = REPO_ROOT / "cad_samples" / "compressor" / "package"
+COLD_RUNS = 3
+WARM_RUNS = 10
+
+
+def _zip_dir(folder: Path) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for path in sorted(folder.rglob("*")):
+            if path.is_file():
+                zf.write(path, path.relative_to(folder).as_posix())
+    return buf.getvalue()
+
+
+def _service_round(client: Any, body: bytes) -> float:
+    """Upload, precedence graph, plan; returns the elapsed ms. Fails loudly on any non-2xx answer."""
+    t0 = time.perf_counter()
+    r = client.post("/v1/assemblies", content=body, headers={"content-type": "application/zip"})
+    if r.status_code not in (200, 201):
+        raise RuntimeError(f"upload answered {r.status_code}: {r.text[:500]}")
+    assembly = r.json()["id"]
+    r = client.get(f"/v1/assemblies/{assembly}/precedence-graph")
+    if r.status_code != 200:
+        raise RuntimeError(f"precedence-graph answered {r.status_code}: {r.text[:500]}")
+    r = client.post(f"/v1/assemblies/{assembly}/plans", json={})
+    if r.status_code != 201:
+        raise RuntimeError(f"plans answered {r.status_code}: {r.text[:500]}")
+    return (time.perf_counter() - t0) * 1e3
+
+
+def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
+    from fastapi.testclient import TestClient  # noqa: PLC0415
+
+    from assembly_service.app import create_app  # noqa: PLC0415
+    from assembly_service.settings import Settings  # noqa: PLC0415
+
+    body = _zip_dir(COMPRESSOR)
+    direct = []
+    for _ in range(WARM_RUNS):
+        t0 = time.perf_counter()
+        pkg, meshes = load_package_dir(COMPRESSOR)
+        make_plan(pkg, meshes, precedence_graph(pkg, meshes))
+        direct.append((time.perf_counter() - t0) * 1e3)
+    log(f"compressor in-process load+precedence+plan: median {statistics.median(direct):.1f} ms")
+    cold, warm, start = [], [], []
+    for i in range(COLD_RUNS):
+        with tempfile.TemporaryDirectory(prefix="arbench-bench-") as tmp:
+            t0 = time.perf_counter()
+            app = create_app(Settings(data_dir=Path(tmp)))
+            start.append((time.perf_counter() - t0) * 1e3)
+            try:
+                with TestClient(app, base_url="http://127.0.0.1") as client:
+                    cold.append(_service_round(client, body))
+                    log(f"compressor cold run {i + 1}: {cold[-1]:.1f} ms (app start {start[-1]:.0f} ms, not counted)")
+                    if i == 0:
+                        warm = [_service_round(client, body) for _ in range(WARM_RUNS)]
+                        log(f"compressor warm: median {statistics.median(warm):.1f} ms over {WARM_RUNS}")
+            finally:
+                app.state.services.close()
+    return {"compressor_cold_ms": round(statistics.median(cold), 2),
+            "compressor_warm_ms": round(statistics.median(warm), 2),
+            "compressor_direct_ms": round(statistics.median(direct), 2),
+            "compressor_cold_runs_ms": [round(c, 2) for c in cold],
+            "service_start_ms": round(statistics.median(start), 1)}
+
+
+def precedence_figures(n_parts: int, log: Callable[[str], None]) -> dict[str, Any]:
+    pkg, meshes, truth = generated_stack(n_parts)
+    out: dict[str, Any] = {}
+    for label, broad in (("", True), ("_all_pairs", False)):
+        t0 = time.perf_counter()
+        g = precedence_graph(pkg, meshes, broad_phase=broad)
+        dt = time.perf_counter() - t0
+        if g.pairs() != truth:
+            raise RuntimeError(f"{n_parts}-part stack: the precedence graph differs from its ground truth")
+        out[f"precedence_{n_parts}{label}_s"] = round(dt, 4)
+        out[f"collision_queries_{n_parts}{label}"] = g.collision_queries
+        log(f"{n_parts}-part stack{' (all pairs, no broad phase)' if not broad else ''}: {dt:.3f} s, "
+            f"{g.collision_queries} collision queries, {len(g.edges)} edges = ground truth")
+    out[f"feasible_sequences_{n_parts}"] = g.feasible_sequences
+    return out
+
+
+def run(log: Callable[[str], None]) -> dict[str, Any]:
+    figures: dict[str, Any] = {}
+    figures.update(precedence_figures(30, log))
+    figures.update(precedence_figures(100, log))
+    figures.update(compressor_figures(log))
+    return figures
