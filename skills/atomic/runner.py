@@ -127,6 +127,7 @@ class CompiledSkill:
         self.ctx = _Ctx()
         self.robot.update(self.sim.q)
         self.frames: dict[str, MovedFrame] = {}
+        self.start_poses: dict[str, np.ndarray] = {}
         self.admittance: list[tuple[Constraint, np.ndarray, np.ndarray, float, float, np.ndarray]] = []
         self.w_des = np.zeros(6)
         self.task_frame: MovedFrame | None = None
@@ -145,6 +146,7 @@ class CompiledSkill:
             f = self.runner.moved_frame(name)
             f.update()
             self.frames[name] = f
+            self.start_poses[name] = f.T.copy()  # depth and travel count from the skill's start
         return self.frames[name]
 
     def _build_phase(self) -> None:
@@ -186,7 +188,8 @@ class CompiledSkill:
             setpoint = _vec(a.setpoint, 6, f"constraint '{c.name}'.admittance.setpoint")
             amp = float(a.dither.amplitude) if a.dither else 0.0
             freq = float(a.dither.frequency) if a.dither else 0.0
-            self.admittance.append((k, gains, setpoint, amp, 2 * math.pi * freq, frame.T))
+            ff = np.zeros(6) if a.feedforward is None else _vec(a.feedforward, 6, f"constraint '{c.name}'.feedforward")
+            self.admittance.append((k, gains, setpoint, amp, 2 * math.pi * freq, ff))
             self._bind_wrench(frame)
         return Task(k, out)
 
@@ -208,7 +211,7 @@ class CompiledSkill:
         ctx, sim = self.ctx, self.sim
         frame = self._frame(m.frame)
         after = float(m.after)
-        start = frame.T.copy()
+        start = self.start_poses[m.frame]
         thr = None if m.threshold is None else float(m.threshold)
         t0 = ctx.t
 
@@ -311,14 +314,15 @@ class CompiledSkill:
             self.clik.update_kinematics(sim.q)
             if self.task_frame is not None:
                 np.matmul(self.M_wrench, sim.ft, out=ctx.w_task)
-            for k, gains, setpoint, amp, omega, _ in self.admittance:
+            for k, gains, setpoint, amp, omega, ff in self.admittance:
                 w_des = self.w_des
                 w_des[:] = setpoint
-                if amp:
+                if amp:  # dither: torque setpoints about task x and y, in quadrature
                     w_des[3] += amp * math.sin(omega * ctx.t)
                     w_des[4] += amp * math.cos(omega * ctx.t)
                 np.subtract(ctx.w_task, w_des, out=k.target)
                 k.target *= gains
+                k.target += ff
             hit = None
             for m, check in self.monitors:
                 if check():

@@ -64,6 +64,7 @@ class AdmittanceSpec(_M):
 
     gains: Vec = Field(description="[K_f x3 (m/(N s)), K_τ x3 (rad/(N m s))]")
     setpoint: Vec = Field(description="desired wrench on the held part in the task frame [f; τ], N and N m")
+    feedforward: Vec | None = Field(default=None, description="twist added to ė_d, task axes (e.g. a screw's turn rate)")
     dither: DitherSpec | None = None
 
 

@@ -77,7 +77,7 @@ class Constraint:
 
 def in_tangent_cone(e: np.ndarray, e_l: np.ndarray, e_u: np.ndarray, e_dot: np.ndarray) -> bool:
     """Paper 7, Algorithm 1: is ė in the extended tangent cone of the set [e_l, e_u] at e?"""
-    if np.all(e_l <= e) and np.all(e <= e_u):
+    if bool(np.all(e_l <= e)) and bool(np.all(e <= e_u)):
         return True
     s_l, s_u = np.sign(e - e_l), np.sign(e - e_u)
     d = s_l + s_u
@@ -85,5 +85,5 @@ def in_tangent_cone(e: np.ndarray, e_l: np.ndarray, e_u: np.ndarray, e_dot: np.n
     if in_corner:
         # the corner is approximated by a 45° cone about the inward diagonal −d (the printed
         # algorithm's |−d·ė| reads as this one-sided test: an inward ė is in the cone)
-        return float(-d @ e_dot) > np.linalg.norm(d) * np.linalg.norm(e_dot) * np.cos(np.pi / 4)
-    return float(d @ e_dot) < 0.0
+        return bool(float(-d @ e_dot) > np.linalg.norm(d) * np.linalg.norm(e_dot) * np.cos(np.pi / 4))
+    return bool(float(d @ e_dot) < 0.0)

@@ -1,0 +1,133 @@
+"""The joint-velocity simulator: limits, lag and delay, gripper, grasp with pose error, determinism."""
+import numpy as np
+import pytest
+
+from skills.contact import FTSensor
+from skills.robot import load_robot
+from skills.sim import SimConfig, Simulator
+from skills.sim.cell import compressor_cell
+
+Q0 = np.array([0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot()
+
+
+@pytest.fixture(scope="module")
+def cell():
+    return compressor_cell(with_pairs=False)
+
+
+def test_velocity_command_is_integrated_exactly(robot, cell):
+    sim = Simulator(robot, cell.world, Q0)
+    qd = np.array([0.1, -0.2, 0.3, 0.1, 0.0, -0.1, 0.2])
+    for _ in range(100):
+        sim.step(qd)
+    assert np.allclose(sim.q, Q0 + qd * 0.1)
+    assert sim.t == pytest.approx(0.1)
+    assert not sim.events
+
+
+def test_velocity_limit_clips_and_records(robot, cell):
+    sim = Simulator(robot, cell.world, Q0)
+    qd = np.zeros(7)
+    qd[0] = 10.0
+    sim.step(qd)
+    assert sim.qd[0] == pytest.approx(robot.v_max[0])
+    assert [e.kind for e in sim.events] == ["velocity_limit"]
+    assert sim.events[0].detail["joint"] == 0
+
+
+def test_position_limit_is_never_exceeded(robot, cell):
+    q0 = Q0.copy()
+    q0[3] = robot.q_min[3] + 0.01
+    sim = Simulator(robot, cell.world, q0)
+    qd = np.zeros(7)
+    qd[3] = -1.0
+    for _ in range(100):
+        sim.step(qd)
+        assert robot.q_min[3] <= sim.q[3] <= robot.q_max[3]
+    assert sim.q[3] == pytest.approx(robot.q_min[3])
+    assert any(e.kind == "position_limit" and e.detail["joint"] == 3 for e in sim.events)
+
+
+def test_lag_and_transport_delay(robot, cell):
+    qd = np.full(7, 0.1)
+    sim = Simulator(robot, cell.world, Q0, SimConfig(delay_cycles=3))
+    seen = []
+    for _ in range(5):
+        sim.step(qd)
+        seen.append(sim.qd[0])
+    assert seen == pytest.approx([0.0, 0.0, 0.0, 0.1, 0.1])
+    sim = Simulator(robot, cell.world, Q0, SimConfig(lag_time_constant=0.01))
+    for _ in range(10):  # one time constant
+        sim.step(qd)
+    assert sim.qd[0] == pytest.approx(0.1 * (1 - (0.01 / 0.011) ** 10), rel=1e-9)
+    assert 0.06 < sim.qd[0] < 0.065
+
+
+def _at_grasp(robot, sim, cell, part, error=np.zeros(3)):
+    """Put the part so its grasp frame sits at the TCP (plus a position error in world axes)."""
+    frame = next(f for f in cell.world.part(part).frames if f.role == "grasp")
+    T_tcp = sim.T_world_tcp
+    T_part = T_tcp @ np.linalg.inv(frame.pose.matrix() @ frame.tcp_offset())
+    T_part[:3, 3] += error
+    sim.part_pose[part] = T_part
+    return T_part.copy()
+
+
+def test_grasp_attaches_with_its_pose_error_and_release_leaves_the_part(robot, cell):
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.2))
+    err = np.array([0.003, -0.002, 0.0])
+    T_part = _at_grasp(robot, sim, cell, "small_rotor", err)
+    sim.close_gripper()
+    for _ in range(199):
+        sim.step(np.zeros(7))
+    assert sim.held is None and sim.gripper.state == "closing"
+    sim.step(np.zeros(7))
+    assert sim.held == "small_rotor" and sim.gripper.state == "closed"
+    grasped = [e for e in sim.events if e.kind == "grasped"][0]
+    assert grasped.detail["position_error"] == pytest.approx(np.linalg.norm(err), abs=1e-9)
+    # it moves rigidly with the TCP, keeping the error
+    T_rel = np.linalg.inv(sim.T_world_tcp) @ T_part
+    qd = np.array([0.2, 0.0, 0.0, 0.1, 0.0, 0.0, 0.3])
+    for _ in range(300):
+        sim.step(qd)
+    assert np.allclose(sim.part_pose["small_rotor"], sim.T_world_tcp @ T_rel, atol=1e-12)
+    where = sim.part_pose["small_rotor"].copy()
+    sim.open_gripper()
+    for _ in range(200):
+        sim.step(np.zeros(7))
+    assert sim.held is None and any(e.kind == "released" for e in sim.events)
+    for _ in range(100):
+        sim.step(-qd)
+    assert np.allclose(sim.part_pose["small_rotor"], where)
+
+
+def test_closing_away_from_any_grasp_frame_misses(robot, cell):
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.1))
+    _at_grasp(robot, sim, cell, "small_rotor", np.array([0.02, 0.0, 0.0]))  # beyond the 10 mm tolerance
+    sim.close_gripper()
+    for _ in range(100):
+        sim.step(np.zeros(7))
+    assert sim.held is None
+    assert [e.kind for e in sim.events] == ["gripper_closed", "grasp_missed"]
+
+
+def test_deterministic_for_a_seed(robot, cell):
+    def run(seed):
+        sim = Simulator(robot, cell.world, Q0, SimConfig(seed=seed),
+                        sensor=FTSensor(bias=[0.5, 0, 0, 0, 0, 0], noise_std=(0.3, 0.01), seed=seed))
+        out = []
+        for i in range(50):
+            sim.step(np.full(7, 0.01 * np.sin(i)))
+            out.append(sim.ft.copy())
+        return np.array(out), sim.q.copy()
+    a, qa = run(3)
+    b, qb = run(3)
+    c, _ = run(4)
+    assert np.array_equal(a, b) and np.array_equal(qa, qb)
+    assert not np.array_equal(a, c)
+    assert a[:, 0].mean() == pytest.approx(0.5, abs=0.15)  # free motion: bias plus noise only
