@@ -23,6 +23,8 @@ FRAME_ICONS = {
 TASK_ICONS = {"insert": "InsertTask", "place": "PlaceTask", "screw": "ScrewTask"}
 TASK_COLOURS = {"insert": (1.0, 0.8, 0.0), "place": (0.0, 0.8, 0.9), "screw": (0.9, 0.2, 0.9)}
 AXIS_COLOURS = ((0.9, 0.1, 0.1), (0.1, 0.75, 0.1), (0.15, 0.3, 1.0))
+LABEL_COLOUR = (1.0, 0.92, 0.55)  # readable on FreeCAD's dark-to-light blue background
+LABEL_STALE = (0.6, 0.6, 0.6)
 STALE_TINT = 0.45  # a stale frame's colours are mixed this much towards grey
 STALE_PATTERN = 0x0F0F  # dashed
 SOLID_PATTERN = 0xFFFF
@@ -35,13 +37,32 @@ def attach(obj, kind: str) -> None:
     if vobj is None:
         return
     if kind in FRAME_ICONS:
-        ViewProviderFrame(vobj, kind)
+        proxy = ViewProviderFrame(vobj, kind)
     elif kind == "task":
-        ViewProviderTask(vobj)
+        proxy = ViewProviderTask(vobj)
     elif kind == "symmetry":
-        ViewProviderSymmetry(vobj)
+        proxy = ViewProviderSymmetry(vobj)
     else:
         raise ValueError("ARBench: no view provider for object kind {!r} ({})".format(kind, obj.Name))
+    if not hasattr(proxy, "root"):
+        _late_attach(vobj, proxy)
+
+
+def _late_attach(vobj, proxy) -> None:
+    """Draw a view that existed before it got its proxy (a document annotated headless): FreeCAD only
+    calls attach() for a proxy set at creation, and the view still lists the display modes it had then."""
+    proxy.attach(vobj)
+    if DISPLAY_MODE not in vobj.getEnumerationsOfProperty("DisplayMode"):
+        vobj.DisplayMode = [DISPLAY_MODE]
+    vobj.DisplayMode = DISPLAY_MODE
+    if vobj.Visibility:  # showing again selects the (new) display mode's node
+        vobj.Visibility = False
+        vobj.Visibility = True
+
+
+def is_ours(proxy) -> bool:
+    """True for a view provider proxy of this module (FreeCAD 0.20 reports a missing proxy as 0)."""
+    return isinstance(proxy, _ViewProviderBase)
 
 
 def task_kind(obj) -> str:
@@ -146,6 +167,10 @@ class ViewProviderFrame(_ViewProviderBase):
         self.style.lineWidth = 3
         self.colours = []
         root.addChild(self.transform)
+        if hasattr(coin, "SoDepthBuffer"):  # draw frames over the parts: most sit on or inside them
+            on_top = coin.SoDepthBuffer()
+            on_top.test = False
+            root.addChild(on_top)
         label = coin.SoSeparator()
         self.label_colour = coin.SoBaseColor()
         self.label = coin.SoText2()
@@ -199,7 +224,7 @@ class ViewProviderFrame(_ViewProviderBase):
         self.style.linePattern = STALE_PATTERN if stale else SOLID_PATTERN
         for node, colour in zip(self.colours, AXIS_COLOURS):
             node.rgb.setValue(_mix(colour, STALE_TINT) if stale else colour)
-        self.label_colour.rgb.setValue((0.5, 0.5, 0.5) if stale else (0.1, 0.1, 0.1))
+        self.label_colour.rgb.setValue(LABEL_STALE if stale else LABEL_COLOUR)
         self.label.string.setValue(obj.Label + (" (stale)" if stale else ""))
 
     def updateData(self, obj, prop):

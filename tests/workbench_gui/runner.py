@@ -64,3 +64,16 @@ def run_gui_macro(xvfb_run: str, work: Path, *, macro: Path = SESSION_MACRO, cop
     report["installed_at"] = str(installed)
     report["freecad_output"] = proc.stdout + proc.stderr
     return report
+
+
+def build_compressor(freecadcmd: str, out_dir: Path, repo_root: Path) -> Path:
+    """Build the compressor sample (annotated headless, as its script does) into out_dir; returns the FCStd."""
+    env = dict(os.environ, ARBENCH_SAMPLE_OUT=str(out_dir), ARBENCH_SAMPLE_NO_EXPORT="1")
+    script = repo_root / "cad_samples" / "compressor" / "generate.py"
+    proc = subprocess.run([freecadcmd, str(script)], cwd=out_dir, env=env, capture_output=True, text=True,
+                          timeout=GUI_TIMEOUT_S)
+    model = out_dir / "compressor.FCStd"
+    if not model.is_file():
+        raise GuiRunError("the compressor sample was not built (exit {}):\n{}\n{}".format(
+            proc.returncode, proc.stdout[-4000:], proc.stderr[-4000:]))
+    return model

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from tests.conftest import missing
-from tests.workbench_gui.runner import run_gui_macro
+from tests.workbench_gui.runner import build_compressor, run_gui_macro
 
 pytestmark = pytest.mark.freecad
 
@@ -30,6 +30,17 @@ def gui(freecad, xvfb_run, tmp_path_factory) -> dict:
         missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
     work = tmp_path_factory.mktemp("gui")
     return run_gui_macro(xvfb_run, work, copy=True, screenshot=work / "shot.png", freecad_exe=exe)
+
+
+@pytest.fixture(scope="module")
+def showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) -> dict:
+    """The compressor sample, annotated headless by its build script, opened in the GUI."""
+    exe = shutil.which("freecad") or shutil.which("FreeCAD")
+    if exe is None:
+        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
+    work = tmp_path_factory.mktemp("showcase")
+    model = build_compressor(freecadcmd, work, repo_root)
+    return run_gui_macro(xvfb_run, work, screenshot=work / "workbench.png", model=model, freecad_exe=exe)
 
 
 def steps(gui: dict, name: str):
@@ -183,4 +194,23 @@ def test_screenshot_is_a_real_image(gui):
     shot = steps(gui, "screenshot")
     assert shot["saved"]
     data = Path(shot["path"]).read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000  # a blank 1280x800 PNG is far smaller
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    assert shot["size"] == [1280, 800] or shot["size"][0] >= 800
+    assert shot["view_colours"] > 50  # the 3D view was rendered (a blank or flat view has a handful)
+
+
+def test_a_model_annotated_headless_is_drawn_when_opened(showcase):
+    assert showcase["errors"] == {}, showcase["errors"]
+    opened = steps(showcase, "open_model")
+    kinds = opened["annotations"]
+    for task in ("insert_littlerotor", "insert_bigrotor", "place_lid"):
+        assert kinds.get(task) == "ViewProviderTask", kinds
+    assert set(kinds.values()) == {"ViewProviderFrame", "ViewProviderTask", "ViewProviderSymmetry"}, kinds
+    for name, seen in opened["drawn"].items():
+        if kinds[name] == "ViewProviderFrame":
+            assert seen == {"line_sets": 3, "mode_child": 0}, (name, seen)
+        elif kinds[name] == "ViewProviderTask":
+            assert seen["line_sets"] == 1 and seen["mode_child"] == 0, (name, seen)
+    shot = steps(showcase, "showcase_screenshot")
+    assert shot["saved"] and shot["view_colours"] > 50
+    assert "Traceback" not in showcase["freecad_output"], showcase["freecad_output"]
