@@ -28,10 +28,9 @@ def get_plan_row(plan_id: str, session: Session = Depends(get_session)) -> PlanR
 
 @router.post("/v1/assemblies/{assembly_id}/plans", status_code=201, response_model=PlanResource,
              responses=responses(401, 404, 422, 500), summary="Plan the assembly: sequence, skills, parameters")
-def create_plan(response: Response, request: PlanRequest | None = Body(None),
+def create_plan(response: Response, request: PlanRequest = Body(PlanRequest()),
                 row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session),
                 services: Services = Depends(get_services)) -> dict:
-    request = request or PlanRequest()
     plan = planning_runs.plan(services, session, row, request.cell, request.rules)
     plan_row = PlanRow(id=str(uuid.uuid4()), assembly_id=row.id, request=request.model_dump(mode="json"),
                        plan=plan.model_dump(mode="json"))
