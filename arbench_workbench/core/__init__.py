@@ -10,6 +10,7 @@ from arbench_workbench.core.frames import (
     make_grasp_frame,
     make_part_frame,
     rebind,
+    set_frame_offset,
     set_symmetry,
 )
 from arbench_workbench.core.suggest import Suggestion, suggest_insert_tasks
@@ -27,6 +28,7 @@ __all__ = [
     "make_part_frame",
     "make_task",
     "rebind",
+    "set_frame_offset",
     "set_precedence",
     "set_symmetry",
     "suggest_insert_tasks",

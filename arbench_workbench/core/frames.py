@@ -268,6 +268,14 @@ def set_symmetry(part, kind: str, *, frame=None, order: Optional[int] = None, na
     return obj
 
 
+def set_frame_offset(frame, offset) -> None:
+    """Set a frame's user offset (a Placement, or (dx, dy, dz[, roll, pitch, yaw]) in mm and degrees) and re-pose it."""
+    if arbench_kind(frame) not in ("feature_frame", "grasp_frame", "task_frame"):
+        raise AnnotationError("'{}' is not a feature, grasp or task frame".format(getattr(frame, "Label", frame)))
+    frame.Offset = _to_offset(offset)
+    rebind_frame(frame)
+
+
 # --- pose computation and re-binding -------------------------------------------------------------
 
 def _classify(obj, shape, subname: str):

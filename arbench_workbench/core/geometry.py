@@ -206,6 +206,8 @@ def _classify_edge(shape, edge, subname, edge_parameter, picked_point) -> Primit
                          radius=curve.Radius, length=edge.Length)
     if isinstance(curve, Part.Ellipse):
         c, a = curve.Center, unit(curve.Axis)
+        if material_along(shape, c, -a) < material_along(shape, c, a) - POSITION_TOL:
+            a = -a
         return Primitive("ellipse", subname, frame_from_z(c, a), center=c, axis=a,
                          radii=[curve.MajorRadius, curve.MinorRadius], length=edge.Length)
     p = picked_point if picked_point is not None else edge.CenterOfMass

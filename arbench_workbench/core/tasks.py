@@ -79,7 +79,8 @@ class Side:
 def _require(side: Side, types: tuple, hole: Optional[bool], what: str, task: str) -> None:
     p = side.prim
     if p.type not in types:
-        raise AnnotationError("{} is a {}; a {} task needs {} there".format(side.label, p.type, task, what))
+        raise AnnotationError("{} is a {}; {} {} task needs {} there".format(
+            side.label, p.type, "an" if task[0] in "AEIOU" else "a", task, what))
     if hole is not None and p.hole != hole:
         raise AnnotationError("{} is a {}, not {}".format(side.label, "hole" if p.hole else "peg", what))
 
