@@ -5,6 +5,7 @@ The compressor's default cell is the YAML file next to this module.
 """
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Literal
 
@@ -123,12 +124,17 @@ class CellConfig(_Model):
 
 def load_cell(path: str | Path) -> CellConfig:
     try:
-        data = yaml.safe_load(Path(path).read_text())
+        data = yaml.load(Path(path).read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except (OSError, yaml.YAMLError) as exc:
         raise PlanningError(f"cell file '{path}': {exc}") from None
     return CellConfig.model_validate(data)
 
 
 def default_cell() -> CellConfig:
-    """The compressor's work cell (compressor_cell.yaml)."""
+    """The compressor's work cell (compressor_cell.yaml); a fresh copy each call."""
+    return _default_cell().model_copy(deep=True)
+
+
+@functools.lru_cache(maxsize=1)
+def _default_cell() -> CellConfig:
     return load_cell(DEFAULT_CELL)

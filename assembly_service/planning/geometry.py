@@ -49,7 +49,9 @@ def world_object(geom: fcl.CollisionGeometry) -> fcl.CollisionObject:
 
 def eroded_vertices(mesh: trimesh.Trimesh, tolerance: float) -> np.ndarray:
     """The mesh's vertices moved inward along their (angle-weighted) normals by `tolerance`."""
-    return np.asarray(mesh.vertices) - tolerance * np.asarray(mesh.vertex_normals)
+    # A closed mesh wound inside-out has its normals pointing in: erode against them, not along.
+    inward = -1.0 if mesh.is_watertight and mesh.volume < 0 else 1.0
+    return np.asarray(mesh.vertices) - inward * tolerance * np.asarray(mesh.vertex_normals)
 
 
 @dataclass

@@ -6,6 +6,8 @@ inference: never silently.
 """
 from __future__ import annotations
 
+import functools
+
 from pydantic import BaseModel, ConfigDict, Field
 
 from assembly_service.package.models import InsertParameters
@@ -47,11 +49,17 @@ def insertion_inputs_mm(params: InsertParameters) -> dict[str, float]:
             "clearance": params.clearance * MM_PER_M}
 
 
+@functools.lru_cache(maxsize=1)
+def _rulebase():
+    from fuzzy import insertion_rulebase  # noqa: PLC0415 (compiled once, on first use)
+
+    return insertion_rulebase()
+
+
 def insertion_process_parameters(params: InsertParameters, task: str) -> ProcessParameters:
-    from fuzzy import insertion_rulebase  # noqa: PLC0415 (the fuzzy layer loads its rule base lazily)
     from fuzzy.errors import OutOfRangeError  # noqa: PLC0415
 
-    rulebase = insertion_rulebase()
+    rulebase = _rulebase()
     given = insertion_inputs_mm(params)
     used = dict(given)
     outside: list[OutOfUniverse] = []

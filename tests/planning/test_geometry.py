@@ -71,3 +71,13 @@ def test_peg_in_its_bore_at_0_1_mm_clearance_slides_out():
     assert s.collide(s.parts["peg"].obj, s.parts["bore"].obj)
     assert not _hits(s, "peg", "bore")
     assert _hits(s, "peg", "bore", np.array([1.0, 0.0, 0.0]))  # sideways it runs into the wall
+
+
+def test_inside_out_mesh_is_still_eroded_inwards():
+    doc_m, mover = box_part("mover", (0, 0, 0), (0.01, 0.01, 0.01))
+    doc_s, side = box_part("side", (0.00995, 0, 0), (0.02, 0.01, 0.05))
+    mover.invert()  # normals point in; volume is negative
+    assert mover.volume < 0
+    s = Scene.build(package("inverted", [doc_m, doc_s]), {"mover": mover, "side": side})
+    assert not _hits(s, "mover", "side")
+    assert np.all(s.parts["mover"].eroded(TOL).min(axis=0) > 0) and np.all(s.parts["mover"].eroded(TOL).max(axis=0) < 0.01)
