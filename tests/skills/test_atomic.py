@@ -1,0 +1,188 @@
+"""Atomic skills on the compressor package's geometry: success events, failure events, limits."""
+import math
+
+import numpy as np
+import pytest
+
+from skills.atomic import AtomicSkillSpec, SkillError
+from skills.atomic import library as L
+from skills.atomic.sequence import grasp_specs, insert_specs, run_chain
+from skills.sim.cell import TABLE_II, compressor_cell, make_cell_sim
+from skills.world import Pose
+
+SETTLE = 1.5  # s kept in cylinder_insert after the bottom, as in paper 4's Fig. 7
+
+
+@pytest.fixture(scope="module")
+def cell():
+    return compressor_cell()
+
+
+def _insert(cell, part, grasp_offset=None, settle=None, **insert_kw):
+    cs = make_cell_sim(cell)
+    task = cell.insert_for(part)
+    tab = TABLE_II[part]
+    results = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame, grasp_offset))
+    if results[-1].ok:
+        pre, guarded, insert = insert_specs(task.task_frame, task.hole_frame, task.depth, tab["insertion_force"],
+                                            tab["dither_amplitude"], **insert_kw)
+        results += run_chain(cs.runner, [pre, guarded])
+        if results[-1].ok:
+            # cylinder_insert counts its depth from where the guarded move made contact
+            pair = next(p for p in cs.contact.pairs if p.peg_part == part)
+            d0 = pair.insertion_depth(cs.sim.part_pose[part], cs.sim.part_pose[task.hole_part])
+            spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"],
+                                     depth=task.depth - d0, **insert_kw)
+            dur = None if settle is None else spec_duration_until_inserted(cs, spec) + settle
+            results.append(cs.runner.run(spec, stop_on_event=settle is None, duration=dur))
+    return cs, results
+
+
+def spec_duration_until_inserted(cs, spec):
+    """Upper bound of the insertion time at the set-point speed, used to size a run that settles."""
+    depth = spec.parameters["success_depth"]
+    speed = abs(spec.parameters["insertion_force"]) * spec.parameters["gains"][2] * 0.5
+    return depth / speed
+
+
+@pytest.fixture(scope="module")
+def big_rotor_run(cell):
+    return _insert(cell, "big_rotor", settle=SETTLE)
+
+
+@pytest.fixture(scope="module")
+def small_rotor_run(cell):
+    return _insert(cell, "small_rotor")
+
+
+def _assert_within_limits(cs, results):
+    r = cs.robot
+    assert cs.sim.violations() == []
+    for res in results:
+        q = res.log[:, 1:8]
+        assert np.all(q >= r.q_min) and np.all(q <= r.q_max)
+        if len(q) > 1:
+            qd = np.diff(q, axis=0) / cs.sim.cfg.dt
+            assert np.all(np.abs(qd) <= r.v_max * (1 + 1e-9))
+
+
+def test_small_rotor_grasp_and_insert_reaches_every_success_event(small_rotor_run, cell):
+    cs, results = small_rotor_run
+    assert [(r.skill, r.event) for r in results] == [
+        ("pregrasp", "reached"), ("grasp", "reached"), ("close_gripper", "gripper_closed"),
+        ("postgrasp", "reached"), ("prehole", "reached"), ("guarded_cartesian", "contact"),
+        ("cylinder_insert", "inserted")]
+    task = cell.insert_for("small_rotor")
+    pair = next(p for p in cs.contact.pairs if p.peg_part == "small_rotor")
+    assert pair.insertion_depth(cs.sim.part_pose["small_rotor"], cs.sim.part_pose["housing"]) > task.depth - 0.003
+    _assert_within_limits(cs, results)
+
+
+def test_open_gripper_releases_the_inserted_rotor_where_it_is(small_rotor_run):
+    cs, _ = small_rotor_run
+    where = cs.sim.part_pose["small_rotor"].copy()
+    res = cs.runner.run(L.open_gripper())
+    assert (res.event, res.outcome) == ("gripper_opened", "success")
+    assert cs.sim.held is None
+    away = cs.runner.run(L.move_cartesian("@start", L.offset_z(-0.08), name="retreat"))
+    assert away.ok
+    assert np.allclose(cs.sim.part_pose["small_rotor"], where)
+
+
+def test_big_rotor_insertion_reproduces_paper4_fig7(big_rotor_run):
+    """~constant velocity while the set-point exceeds friction; at the bottom v → 0, F_z → set-point."""
+    cs, results = big_rotor_run
+    ins = results[-1]
+    assert (ins.skill, ins.event, ins.outcome) == ("cylinder_insert", "inserted", "success")
+    t, vz, fz = ins.column("t"), ins.column("vz"), ins.column("fz")
+    f_des = TABLE_II["big_rotor"]["insertion_force"]
+    travel = (t > 0.3) & (t < ins.t - 0.3)
+    v_mid = vz[travel]
+    assert v_mid.mean() > 0.02                          # moving in ...
+    assert v_mid.std() < 0.1 * v_mid.mean()            # ... at about constant velocity
+    drag = fz[travel].mean()
+    assert f_des < drag < 0                             # friction opposes, and is below the set-point
+    # the damping law: v = K_f (F_meas - F_des) along z
+    k_f = L.FORCE_GAINS[2]
+    assert v_mid.mean() == pytest.approx(k_f * (drag - f_des), rel=0.05)
+    settled = t > t[-1] - 0.5
+    assert abs(vz[settled]).max() < 2e-3
+    assert fz[settled].mean() == pytest.approx(f_des, abs=1.0)
+    _assert_within_limits(cs, results)
+
+
+def test_dither_torques_are_in_quadrature_about_task_x_and_y(big_rotor_run):
+    ins = big_rotor_run[1][-1]
+    t = ins.column("t")
+    amp, freq = TABLE_II["big_rotor"]["dither_amplitude"], 2.0
+    assert np.allclose(ins.column("tx_des"), amp * np.sin(2 * np.pi * freq * t))
+    assert np.allclose(ins.column("ty_des"), amp * np.cos(2 * np.pi * freq * t))
+    settled = t > t[-1] - 0.5  # at the bottom the measured torques follow the dither (bounded)
+    assert np.abs(ins.column("tx")[settled]).max() < 1.5 * amp
+
+
+def test_symmetric_move_reaches_where_the_full_pose_move_hits_joint_limits(cell):
+    """Rotating the goal by 170° about the rotor axis: a full-pose move runs joint 7 into its limit."""
+    cs = make_cell_sim(cell)
+    frame = next(f for f in cell.world.part("big_rotor").frames if f.name == "big_rotor_grasp")
+    goal, off = L.grasp_goal(frame, 0.1)
+    turned = Pose.from_matrix(off.matrix() @ Pose(xyz=[0, 0, 0], wxyz=[math.cos(1.48), 0, 0, -math.sin(1.48)]).matrix())
+    full = cs.runner.run(L.move_cartesian(goal, turned, timeout=6.0))
+    assert (full.event, full.outcome) == ("timeout", "failure")
+    assert cs.sim.violations() == []  # the set constraint stopped it, the simulator never had to clip
+    cs = make_cell_sim(cell)
+    sym = cs.runner.run(L.move_cartesian_symmetric(goal, turned, timeout=6.0))
+    assert (sym.event, sym.outcome) == ("reached", "success")
+
+
+def test_guarded_move_fails_when_it_travels_too_far(cell):
+    cs = make_cell_sim(cell)
+    res = cs.runner.run(L.guarded_cartesian(frame="tcp", max_travel=0.03))
+    assert (res.event, res.outcome) == ("too_far", "failure")
+    robot = cs.robot
+    T0, T1 = robot.fk(res.log[0, 1:8]), robot.fk(cs.sim.q)
+    travel = T1[:3, 3] - T0[:3, 3]
+    assert travel @ T0[:3, 2] == pytest.approx(0.03, abs=1e-3)   # along the TCP's own z
+    assert np.linalg.norm(travel) == pytest.approx(0.03, abs=1e-3)
+    assert res.t == pytest.approx(0.03 / 0.02, abs=0.05)
+
+
+def test_close_gripper_away_from_a_part_raises_grasp_missed(cell):
+    cs = make_cell_sim(cell)
+    res = cs.runner.run(L.close_gripper())
+    assert (res.event, res.outcome) == ("grasp_missed", "failure")
+
+
+def test_cylinder_insert_stalls_on_the_top_face_after_a_bad_grasp(cell):
+    """A 4 mm lateral grasp error (beyond chamfer and clearance): the peg lands on the housing face."""
+    cs, results = _insert(cell, "small_rotor", grasp_offset=Pose(xyz=[0.004, 0, 0], wxyz=[1, 0, 0, 0]),
+                          stall_time=0.5)
+    assert results[-1].skill == "cylinder_insert"
+    assert (results[-1].event, results[-1].outcome) == ("stalled", "failure")
+    grasped = next(e for e in cs.sim.events if e.kind == "grasped")
+    assert grasped.detail["position_error"] == pytest.approx(0.004, abs=6e-4)
+
+
+def test_cylinder_insert_stops_on_the_safety_wrench(cell):
+    cs, results = _insert(cell, "small_rotor", safety_force=8.0)
+    assert (results[-1].skill, results[-1].event, results[-1].outcome) == ("cylinder_insert", "safety_wrench", "failure")
+
+
+def test_spec_validation_names_what_is_wrong(cell):
+    spec = L.move_cartesian("housing_top")
+    data = spec.model_dump()
+    data["constraints"][0]["gain"] = "$not_a_parameter"
+    with pytest.raises(ValueError, match=r"\$not_a_parameter"):
+        AtomicSkillSpec(**data)
+    cs = make_cell_sim(cell)
+    with pytest.raises(SkillError, match="no_such_frame"):
+        cs.runner.run(L.move_cartesian("no_such_frame"))
+    with pytest.raises(SkillError, match="big_rotor_body.*nothing held"):
+        cs.runner.run(L.guarded_cartesian(frame="big_rotor_body"))
+
+
+def test_specs_are_declarative_json(cell):
+    spec = L.cylinder_insert("insert_bigrotor_task", -33.5, 1.33, depth=0.19)
+    again = AtomicSkillSpec.model_validate_json(spec.model_dump_json())
+    assert again == spec
+    assert again.resolved().constraints[0].admittance.setpoint == [0.0, 0.0, -33.5, 0.0, 0.0, 0.0]
