@@ -231,18 +231,21 @@ def build_package(doc, name: Optional[str] = None) -> tuple:
         sym = [o for o in doc.Objects if fr.arbench_kind(o) == "symmetry" and o.Part == part]
         if sym:
             s = sym[0]
-            if fr.arbench_kind(s.Frame) == "part_frame":
-                raise AnnotationError("symmetry of '{}': give it a feature frame (the part frame is not exported "
-                                      "as a frame)".format(part.Label))
             entry["symmetry"] = {"kind": s.Kind, "frame": fr.object_name(s.Frame)}
             if s.Kind == "n_fold":
                 entry["symmetry"]["order"] = int(s.Order)
         part_entries.append(entry)
     frame_entries = []
-    for f in fr.frames_of(doc, kinds=("feature_frame", "grasp_frame", "task_frame")):
+    # part frames are the parts' own placements; one is listed as a frame only when a symmetry refers to it
+    symmetry_frames = {o.Frame.Name for o in doc.Objects if fr.arbench_kind(o) == "symmetry" and o.Frame is not None}
+    for f in fr.frames_of(doc):
+        if fr.arbench_kind(f) == "part_frame" and f.Name not in symmetry_frames:
+            continue
         pname = fr.object_name(f.Part)
-        entry = {"name": fr.object_name(f), "role": f.Role, "part": pname, "pose": _pose(FreeCAD.Placement(f.PoseInPart), pname),
-                 "primitive": _primitive_dict(fr.primitive_of(f)), "stale": bool(f.Stale)}
+        entry = {"name": fr.object_name(f), "role": f.Role, "part": pname,
+                 "pose": _pose(FreeCAD.Placement(f.PoseInPart), pname), "stale": bool(f.Stale)}
+        if f.Primitive:
+            entry["primitive"] = _primitive_dict(fr.primitive_of(f))
         if fr.arbench_kind(f) == "grasp_frame":
             entry["approach"] = _unitvec(f.Approach)
         frame_entries.append(entry)

@@ -177,7 +177,14 @@ def test_export_of_a_small_document_in_si_units(fc, doc, tmp_path):
     pin.Placement = fc.App.Placement(V(0, 0, 2), fc.App.Rotation(V(0, 0, 1), 90))
     task = core.make_task("insert", pin, "Face1", plate, hole, name="insert_pin")
     assert task.Clearance == pytest.approx(0.1)
+    core.set_symmetry(pin, "axisymmetric")  # about the pin's own part frame
     content = core.export_package(doc, str(tmp_path / "pkg"))
+    from assembly_service.package.models import AssemblyPackage
+
+    package = AssemblyPackage.model_validate(content)
+    assert package.part("pin").symmetry.frame == "pin_frame"
+    assert package.frame("pin_frame").role == "part" and package.frame("pin_frame").pose.xyz == [0, 0, 0]
+    assert "plate_frame" not in {f.name for f in package.frames}
     pin_entry = next(p for p in content["parts"] if p["name"] == "pin")
     assert pin_entry["placement"]["xyz"] == [0.0, 0.0, 0.002]
     assert pin_entry["placement"]["wxyz"] == pytest.approx([math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)])
