@@ -20,14 +20,22 @@ class PrecedenceCycleError(PlanningError):
 
 
 class BlockedTaskError(PlanningError):
-    """A task's moving part cannot leave its assembled pose: a part that never moves is in the way."""
+    """A task's moving part cannot leave its assembled pose: a part that never moves is in the way,
+    or its own mating part interferes with it deeper than the sweep tolerance."""
 
-    def __init__(self, task: str, part: str, blockers: Sequence[str], direction: Sequence[float]):
+    def __init__(self, task: str, part: str, blockers: Sequence[str], direction: Sequence[float],
+                 mate: str | None = None):
         self.task = task
         self.part = part
         self.blockers = list(blockers)
         self.direction = [float(c) for c in direction]
+        self.mate = mate
         d = ", ".join(f"{c:g}" for c in self.direction)
+        why = []
+        static = [b for b in self.blockers if b != mate]
+        if static:
+            why.append(f"blocked by {', '.join(repr(b) for b in static)}, which no task moves")
+        if mate is not None and mate in self.blockers:
+            why.append(f"it interferes with its own mating part '{mate}' beyond the tolerance")
         super().__init__(f"task '{task}': part '{part}' cannot be removed along ({d}), the reverse of its assembly "
-                         f"direction; it is blocked by {', '.join(repr(b) for b in self.blockers)}, "
-                         "which no task moves")
+                         f"direction; " + "; ".join(why))

@@ -4,7 +4,8 @@ Starting from the assembled pose with every part in place, each task's moving pa
 the reverse of its assembly direction until it clears every other part's bounding box. A part it
 meets on the way must be removed first, so that part's task comes *after* this one in assembly
 (edge `before` = this task, `after` = the blocker's task). A blocker that no task moves (a fixed
-part, or a part without a task) makes the task infeasible: `BlockedTaskError`.
+part, or a part without a task) makes the task infeasible: `BlockedTaskError`; so does the task's
+own mating part (its fixed part) when they interfere deeper than the tolerance.
 
 Pairwise blocking with all parts in place is exact for one direction per task: in any order
 consistent with the edges, every part in the way has already been removed when a part leaves.
@@ -152,9 +153,10 @@ def precedence_graph(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]
         exempt = {t.fixed_part} if t.type in OWN_PAIR_EXEMPT_TYPES else set()
         blockers = _blockers(scene, t.moving_part, removal, tol, broad_phase, exempt, counts)
         nodes.append(PrecedenceNode(task=t.name, moving_part=t.moving_part, removal_direction=_vec(removal)))
-        stuck = [b for b in blockers if b in static]
+        # A blocker that never moves, or the task's own mating part (whose frame the task needs in place).
+        stuck = [b for b in blockers if b in static or b == t.fixed_part]
         if stuck:
-            raise BlockedTaskError(t.name, t.moving_part, stuck, removal)
+            raise BlockedTaskError(t.name, t.moving_part, stuck, removal, mate=t.fixed_part)
         for b in blockers:
             edges.append(PrecedenceEdge(
                 before=t.name, after=movers[b], reason="blocking", blocking_part=b, direction=_vec(removal),

@@ -193,3 +193,57 @@ def test_estimated_count_is_close_to_exact_above_the_limit():
     # An antichain: every random path sees n, n-1, ..., 1 choices, so the estimate is exactly n!.
     free, _, _ = count_linear_extensions(n, [], exact_limit=12)
     assert free == pytest.approx(6227020800.0)
+
+
+def _rotated(pkg, R):
+    """The same assembly turned by R in the assembly frame: placements and assembly directions."""
+    from skills.world import matrix_to_wxyz, pose_matrix
+
+    parts = []
+    for p in pkg.parts:
+        d = p.model_dump(mode="json")
+        T = np.eye(4)
+        T[:3, :3] = R
+        T = T @ pose_matrix(p.placement.xyz, p.placement.wxyz)
+        d["placement"] = {"xyz": [float(c) for c in T[:3, 3]], "wxyz": matrix_to_wxyz(T[:3, :3]), "relative_to": "assembly"}
+        parts.append(d)
+    tasks = []
+    for t in pkg.tasks:
+        d = t.model_dump(mode="json")
+        v = R @ np.asarray(t.assembly_direction)
+        d["assembly_direction"] = [float(c) for c in v / np.linalg.norm(v)]
+        tasks.append(d)
+    return rebuild(pkg, parts=parts, tasks=tasks)
+
+
+def test_turning_the_whole_assembly_changes_nothing_relative():
+    from scipy.spatial.transform import Rotation
+
+    from assembly_service.planning import make_plan
+
+    pkg, meshes, truth = generated_stack(7)
+    R = Rotation.from_rotvec([0.3, -1.1, 0.7]).as_matrix()
+    turned = _rotated(pkg, R)
+    g = precedence_graph(turned, meshes)
+    assert g.pairs() == truth
+    for n in g.nodes:
+        assert np.allclose(n.removal_direction, R @ np.array(UP), atol=1e-9)
+    a = {e.task: e.application_parameters for e in make_plan(pkg, meshes, precedence_graph(pkg, meshes)).entries}
+    b = {e.task: e.application_parameters for e in make_plan(turned, meshes, g).entries}
+    for task, app in a.items():
+        assert np.allclose(app.direction_in_fixed_frame, b[task].direction_in_fixed_frame, atol=1e-9)
+        assert np.allclose(app.prehole_pose.xyz, b[task].prehole_pose.xyz, atol=1e-9)
+        assert np.allclose(np.abs(app.prehole_pose.wxyz), np.abs(b[task].prehole_pose.wxyz), atol=1e-9)
+
+
+def test_pin_too_thick_for_its_hole_is_blocked_by_its_own_mate():
+    import trimesh
+
+    pkg, meshes, _ = generated_stack(5)
+    fat = trimesh.creation.cylinder(radius=0.0045, height=0.01, sections=32)  # hole half-width is 4.1 mm
+    fat.apply_translation((0, 0, 0.005))
+    with pytest.raises(BlockedTaskError) as info:
+        precedence_graph(pkg, {**meshes, "pin_1": fat})
+    err = info.value
+    assert err.task == "insert_pin_1" and err.mate == "plate_1" and "plate_1" in err.blockers
+    assert "own mating part 'plate_1'" in str(err)
