@@ -180,8 +180,8 @@ class SymmetryCommand(_Command):
     name = "ARBench_Symmetry"
     icon = "Symmetry"
     menu_text = "Symmetry"
-    tooltip = ("Say how the selected part is symmetric (axisymmetric, or n-fold) about a frame's z axis, "
-               "so the planner may turn it freely about that axis")
+    tooltip = ("Say how the selected part is symmetric (axisymmetric, or n-fold) about the z axis of one of "
+               "its feature frames, so the planner may turn it freely about that axis")
 
     def fits(self, picks):
         return selection.part_and_optional_frame(picks) is not None
@@ -193,18 +193,23 @@ class SymmetryCommand(_Command):
         if found is None:
             raise ValueError("select one part, and optionally one of its frames")
         part, frame = found
-        answer = SymmetryDialog(part, frames_of(doc, part), chosen=frame).ask()
+        # the axis is a feature frame's z: the package exports symmetry only about a feature frame
+        frames = frames_of(doc, part, selection.OFFSET_FRAME_KINDS)
+        if not frames:
+            raise ValueError("'{}' has no feature frame: add one whose z is the symmetry axis (e.g. on its "
+                             "cylindrical face), then set the symmetry".format(part.Label))
+        answer = SymmetryDialog(part, frames, chosen=frame).ask()
         if answer is None:
             return None
         kind, frame, order = answer
         return _core().set_symmetry(part, kind, frame=frame, order=order)
 
 
-def frames_of(doc, part) -> list:
-    """The frame objects of `doc` that belong to `part`."""
+def frames_of(doc, part, kinds=selection.FRAME_KINDS) -> list:
+    """The frame objects (of `kinds`) of `doc` that belong to `part`."""
     frames = []
     for obj in doc.Objects:
-        if selection.annotation_kind(obj) not in selection.FRAME_KINDS:
+        if selection.annotation_kind(obj) not in kinds:
             continue
         if getattr(obj, "Part", None) == part:
             frames.append(obj)
@@ -215,7 +220,8 @@ class EditFrameCommand(_Command):
     name = "ARBench_EditFrame"
     icon = "EditFrame"
     menu_text = "Edit frame offset"
-    tooltip = "Offset the selected frame: a translation and roll-pitch-yaw from where its sub-element puts it"
+    tooltip = ("Offset the selected feature, grasp or task frame: a translation and roll-pitch-yaw, in the "
+               "frame's own axes, from where its sub-element puts it")
 
     def fits(self, picks):
         return selection.one_frame(picks) is not None

@@ -185,14 +185,15 @@ class SymmetryDialog(_Dialog):
         self.order.setRange(2, 360)
         self.order.setValue(2)
         self.frame = QtWidgets.QComboBox()
-        self.frame.addItem("(the part frame)", None)
         self.frames = list(frames)
         for f in self.frames:
             self.frame.addItem(f.Label, f.Name)
         if chosen is not None and chosen in self.frames:
-            self.frame.setCurrentIndex(1 + self.frames.index(chosen))
+            self.frame.setCurrentIndex(self.frames.index(chosen))
         self.kind.currentIndexChanged.connect(lambda *_: self.order.setEnabled(self.kind_key() == "n_fold"))
         self.order.setEnabled(False)
+        for widget, name in ((self.kind, "kind"), (self.order, "order"), (self.frame, "frame")):
+            widget.setObjectName(name)
         form.addRow("kind", self.kind)
         form.addRow("order n", self.order)
         form.addRow("axis frame", self.frame)
@@ -203,11 +204,10 @@ class SymmetryDialog(_Dialog):
         return self.KINDS[self.kind.currentIndex()][0]
 
     def ask(self):
-        """(kind, frame or None, order or None), or None when cancelled."""
+        """(kind, frame, order or None), or None when cancelled."""
         if run_dialog(self) != QtWidgets.QDialog.Accepted:
             return None
-        index = self.frame.currentIndex()
-        frame = self.frames[index - 1] if index > 0 else None
+        frame = self.frames[self.frame.currentIndex()]
         order = self.order.value() if self.kind_key() == "n_fold" else None
         return self.kind_key(), frame, order
 

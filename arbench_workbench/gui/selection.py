@@ -11,6 +11,7 @@ from typing import Any, Optional
 
 ANNOTATION_KINDS = ("part_frame", "feature_frame", "grasp_frame", "task_frame", "task", "symmetry")
 FRAME_KINDS = ("part_frame", "feature_frame", "grasp_frame", "task_frame")
+OFFSET_FRAME_KINDS = ("feature_frame", "grasp_frame", "task_frame")  # a part frame is the part's placement
 ELEMENT_PREFIXES = ("Vertex", "Edge", "Face")
 
 
@@ -119,10 +120,10 @@ def part_and_optional_frame(picks: list[Pick]):
     return part, (frames[0] if frames else None)
 
 
-def one_frame(picks: list[Pick]):
-    """The single frame object picked (whole object, no sub-element), or None."""
+def one_frame(picks: list[Pick], kinds=OFFSET_FRAME_KINDS):
+    """The single frame object (of one of `kinds`) picked, or None."""
     objects = {_key(p.obj): p.obj for p in picks}
     if len(objects) != 1:
         return None
     (obj,) = objects.values()
-    return obj if annotation_kind(obj) in FRAME_KINDS else None
+    return obj if annotation_kind(obj) in kinds else None

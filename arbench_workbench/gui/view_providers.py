@@ -238,6 +238,8 @@ class ViewProviderFrame(_ViewProviderBase):
     def setEdit(self, vobj, mode=0):
         if mode != 0:
             return None
+        if self.kind == "part_frame":  # it is the part's own placement: move the part instead
+            return False
         import FreeCADGui
 
         from arbench_workbench.gui.panels import FrameOffsetPanel
@@ -254,6 +256,8 @@ class ViewProviderFrame(_ViewProviderBase):
         return True
 
     def doubleClicked(self, vobj):
+        if self.kind == "part_frame":
+            return False
         import FreeCADGui
 
         FreeCADGui.ActiveDocument.setEdit(vobj.Object.Name, 0)

@@ -139,7 +139,38 @@ def test_insert_task_through_the_gui_draws_task_and_frames(gui):
     assert task["is_task_vp"] and task["icon"].endswith("InsertTask.svg")
     assert task["moving_frame"] and task["fixed_frame"] and task["task_frame"]
     assert set(task["frame_view_providers"].values()) == {"ViewProviderFrame"}
-    assert task["drawn_from"] is not None and task["drawn_to"] is not None
+    assert task["clearance"] == pytest.approx(0.05, abs=1e-9)  # the small peg's bore
+    # the arrow runs from the moving frame to the fixed frame
+    assert task["drawn_from"] == pytest.approx(task["moving_frame_base"], abs=1e-6)
+    assert task["drawn_to"] == pytest.approx(task["fixed_frame_base"], abs=1e-6)
+    assert task["drawn_from"] != pytest.approx(task["drawn_to"])
+
+
+def test_part_and_grasp_frames_through_the_gui(gui):
+    part = steps(gui, "part_frame_through_gui")
+    assert [(m["kind"], m["view_provider"]) for m in part["made"]] == [("part_frame", "ViewProviderFrame")]
+    assert part["made"][0]["icon"].endswith("PartFrame.svg") and part["part"] == "Plate"
+    grasp = steps(gui, "grasp_frame_through_gui")
+    assert [(m["kind"], m["view_provider"]) for m in grasp["made"]] == [("grasp_frame", "ViewProviderFrame")]
+    assert grasp["made"][0]["icon"].endswith("GraspFrame.svg")
+
+
+def test_symmetry_through_its_dialog(gui):
+    sym = steps(gui, "symmetry_through_gui")
+    assert sym["dialog"] == "ARBench_SymmetryDialog"
+    assert sym["symmetry"] == {"kind": "n_fold", "order": 4, "part": "Peg", "frame": "Peg_Face2"}
+    assert "Peg_frame" not in sym["frame_choices"] and "Peg_Face2" in sym["frame_choices"]
+    assert [m["view_provider"] for m in sym["made"]] == ["ViewProviderSymmetry"]
+
+
+def test_export_through_the_file_dialog_writes_the_zip(gui):
+    exp = steps(gui, "export_through_gui")
+    assert exp["kind_dialog"] == "ARBench_ExportKindDialog" and exp["file_dialog"] == "QFileDialog"
+    assert "error" not in exp, exp["error"]
+    assert exp["zip_exists"]
+    assert "assembly.json" in exp["members"] and any(m.startswith("meshes/") for m in exp["members"])
+    assert {"Plate", "Peg", "SmallPeg"} <= set(exp["parts"])
+    assert len(exp["tasks"]) >= 2
 
 
 def test_a_refused_task_is_shown_to_the_user(gui):
@@ -169,12 +200,15 @@ def test_validate_lists_every_problem(gui):
         assert row[2] in problem
 
 
-def test_suggest_tasks_lists_the_coaxial_pair_with_its_clearance(gui):
+def test_suggest_tasks_lists_coaxial_pairs_and_creates_the_ticked_ones(gui):
     sug = steps(gui, "suggest_tasks_offers_pairs")
     assert sug["dialog"] == "ARBench_SuggestionsDialog"
-    pairs = [i for i in sug["items"] if "Peg" in i and "Plate" in i and "StrayPeg" not in i]
-    assert len(pairs) == 1, sug["items"]
-    assert "0.100 mm" in pairs[0]
+    assert len(sug["items"]) == 2, sug["items"]  # the stray peg is coaxial with nothing
+    big = [i for i in sug["items"] if "'Peg'" in i]
+    small = [i for i in sug["items"] if "'SmallPeg'" in i]
+    assert len(big) == 1 and "0.100 mm" in big[0]
+    assert len(small) == 1 and "0.050 mm" in small[0]
+    assert sug["created_tasks"] == [["insert_Peg", "insert", "Peg", "Plate"]]  # only the ticked one
 
 
 def test_a_stale_frame_is_drawn_differently(gui):
