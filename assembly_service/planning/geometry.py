@@ -19,6 +19,7 @@ import numpy as np
 import trimesh
 
 from assembly_service.package.models import AssemblyPackage, Pose
+from assembly_service.planning.errors import PlanningError
 
 NEEDLE_WIDTH = 1e-6  # m; the needle is a sliver triangle, fcl has no segment primitive
 
@@ -93,8 +94,6 @@ class Scene:
         parts: dict[str, PartGeometry] = {}
         for p in pkg.parts:
             if p.name not in meshes:
-                from assembly_service.planning.errors import PlanningError
-
                 raise PlanningError(f"part '{p.name}': no mesh given")
             m = meshes[p.name].copy()
             m.apply_transform(pose_matrix(p.placement))
