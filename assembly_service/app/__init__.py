@@ -42,14 +42,16 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
 
 def _planning_routers() -> list[Any]:
-    from assembly_service.app.routers import graphs, plans  # noqa: PLC0415  (they import the planner)
+    from assembly_service.app.routers import events, graphs, plans  # noqa: PLC0415  (they import the planner)
 
-    return [graphs.router, plans.router]
+    return [graphs.router, events.router, plans.router]
 
 
 def _openapi(app: FastAPI) -> dict[str, Any]:
     if app.openapi_schema is None:
         schema = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes)
-        schema.setdefault("components", {}).setdefault("schemas", {}).update(upload.SCHEMAS)
+        from assembly_service.app.routers import events  # noqa: PLC0415
+
+        schema.setdefault("components", {}).setdefault("schemas", {}).update({**upload.SCHEMAS, **events.SCHEMAS})
         app.openapi_schema = problems.problem_openapi(schema)
     return app.openapi_schema

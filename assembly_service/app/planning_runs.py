@@ -6,7 +6,7 @@ problem details and answered again without recomputing.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import trimesh
 from sqlalchemy.orm import Session
@@ -69,13 +69,15 @@ def liaison(services: Services, session: Session, row: AssemblyRow) -> LiaisonGr
     return graph
 
 
-def precedence(services: Services, session: Session, row: AssemblyRow) -> PrecedenceGraph:
+def precedence(services: Services, session: Session, row: AssemblyRow,
+               progress: Callable[[float, str], None] | None = None) -> PrecedenceGraph:
+    """The stored precedence graph, or compute and store it (`progress(fraction, message)` while sweeping)."""
     if row.precedence is not None:
         return PrecedenceGraph.model_validate(row.precedence)
     if row.precedence_problem is not None:
         raise_problem(row.precedence_problem)
     try:
-        graph = precedence_graph(package_of(row), meshes_of(services, row))
+        graph = precedence_graph(package_of(row), meshes_of(services, row), progress=progress)
     except PlanningError as exc:
         row.precedence_problem = planning_problem(exc)
         session.commit()

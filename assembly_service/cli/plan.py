@@ -54,6 +54,15 @@ class Progress:
         if not self.quiet:
             print(f"[{self.n}/{self.steps}] {text}", file=sys.stderr, flush=True)
 
+    def fraction(self, value: float, message: str) -> None:
+        if self.quiet or not self.tty:
+            return
+        width = 30
+        filled = int(width * min(max(value, 0.0), 1.0))
+        end = "\n" if value >= 1.0 else ""
+        print(f"\r      [{'#' * filled}{'.' * (width - filled)}] {value * 100:5.1f}% {message[:60]:<60}",
+              end=end, file=sys.stderr, flush=True)
+
     def bytes(self, done: int, total: int) -> None:
         if self.quiet or not self.tty:
             return
@@ -89,6 +98,29 @@ class Api:
             raise ClientError(describe_problem(resp))
         return resp
 
+    def follow_events(self, path: str, report: Callable[[float, str], None]) -> None:
+        """Read a server-sent event stream until `done`; a `problem` event becomes a ClientError."""
+        event = None
+        try:
+            with self._http.stream("GET", path) as resp:
+                if resp.status_code >= 400:
+                    resp.read()
+                    raise ClientError(describe_problem(resp))
+                for line in resp.iter_lines():
+                    if line.startswith("event:"):
+                        event = line.split(":", 1)[1].strip()
+                    elif line.startswith("data:"):
+                        data = json.loads(line.split(":", 1)[1])
+                        if event == "progress":
+                            report(float(data["fraction"]), str(data["message"]))
+                        elif event == "problem":
+                            raise ClientError(_problem_text(int(data.get("status", 422)), data))
+                        elif event == "done":
+                            return
+        except self._httpx.HTTPError as exc:
+            raise ClientError(f"lost the planner at {self._http.base_url}: {exc}") from None
+        raise ClientError(f"the event stream {path} ended without a result")
+
     def close(self) -> None:
         self._http.close()
 
@@ -98,7 +130,11 @@ def describe_problem(resp: Any) -> str:
         p = resp.json()
     except ValueError:
         return f"HTTP {resp.status_code}: {resp.text[:500]}"
-    lines = [f"HTTP {resp.status_code} {p.get('title', '')}: {p.get('detail', '')}"]
+    return _problem_text(resp.status_code, p)
+
+
+def _problem_text(status: int, p: dict[str, Any]) -> str:
+    lines = [f"HTTP {status} {p.get('title', '')}: {p.get('detail', '')}"]
     for e in p.get("errors", [])[:20]:
         where = e.get("pointer") or e.get("entry") or ""
         lines.append(f"  - {where + ': ' if where else ''}{e.get('detail', '')}")
@@ -120,6 +156,7 @@ def run_plan(package: Path, url: str, token: str | None, progress: Progress, tim
         assembly = resp.json()
         progress.step(f"precedence graph of '{assembly['name']}' ({len(assembly['tasks'])} tasks, "
                       f"virtual disassembly)")
+        api.follow_events(assembly["links"]["precedence_graph"] + "/events", progress.fraction)
         precedence = api.call("GET", assembly["links"]["precedence_graph"]).json()
         progress.step("planning: sequence, skills, parameters")
         plan = api.call("POST", assembly["links"]["plans"], json=request or {}).json()

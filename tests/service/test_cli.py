@@ -105,3 +105,14 @@ def test_plan_bad_arguments(tmp_path, capsys):
     stack_package().write(tmp_path / "p")
     assert main(["plan", str(tmp_path / "p"), "--url", f"http://127.0.0.1:{free_port()}", "--timeout", "5"]) == 1
     assert "cannot reach the planner" in capsys.readouterr().err
+
+
+def test_plan_reports_a_precedence_cycle(server, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("ARBENCH_API_TOKEN", TOKEN)
+    pkg = stack_package(name="cyclic")
+    pkg.doc["precedence"] = [{"before": "insert_peg", "after": "place_plate"},
+                             {"before": "place_plate", "after": "insert_peg"}]
+    pkg.write(tmp_path / "cyclic")
+    assert main(["plan", str(tmp_path / "cyclic"), "--url", server]) == 1
+    err = capsys.readouterr().err
+    assert "HTTP 422 No feasible assembly sequence" in err and "tasks: " in err and "insert_peg" in err

@@ -18,6 +18,7 @@ def test_routes_are_the_designed_ones(client):
     paths = set(client.get("/openapi.json").json()["paths"])
     assert paths == {"/healthz", "/v1/assemblies", "/v1/assemblies/{assembly_id}",
                      "/v1/assemblies/{assembly_id}/liaison-graph", "/v1/assemblies/{assembly_id}/precedence-graph",
+                     "/v1/assemblies/{assembly_id}/precedence-graph/events",
                      "/v1/assemblies/{assembly_id}/plans", "/v1/plans/{plan_id}", "/v1/plans/{plan_id}/skills/{task}"}
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import json
 from pathlib import Path
 
 import networkx as nx
@@ -174,3 +175,33 @@ def test_deleting_an_assembly_deletes_its_plans(client, stack):
     plan = client.post(assembly["links"]["plans"]).json()
     assert client.delete(assembly["links"]["self"]).status_code == 204
     assert client.get(plan["links"]["self"]).status_code == 404
+
+
+def _events(text: str) -> list[tuple[str, dict]]:
+    out = []
+    for block in text.strip().split("\n\n"):
+        fields = dict(line.split(": ", 1) for line in block.splitlines())
+        out.append((fields["event"], json.loads(fields["data"])))
+    return out
+
+
+def test_precedence_progress_as_server_sent_events(client, stack):
+    assembly = upload(client, stack).json()
+    url = assembly["links"]["precedence_graph"] + "/events"
+    resp = client.get(url)
+    assert resp.status_code == 200 and resp.headers["content-type"].startswith("text/event-stream")
+    events = _events(resp.text)
+    progress = [d["fraction"] for e, d in events if e == "progress"]
+    assert len(progress) >= 3 and progress == sorted(progress) and progress[-1] == 1.0
+    assert events[-1] == ("done", {"href": assembly["links"]["precedence_graph"], "edges": 1, "feasible_sequences": 3})
+    assert _events(client.get(url).text) == [events[-1]]  # stored: answered at once
+    assert client.get("/v1/assemblies/nope/precedence-graph/events").status_code == 404
+
+
+def test_precedence_events_report_a_cycle(client, stack):
+    stack.doc["precedence"] = [{"before": "insert_peg", "after": "place_plate"},
+                               {"before": "place_plate", "after": "insert_peg"}]
+    assembly = upload(client, stack).json()
+    event, problem = _events(client.get(assembly["links"]["precedence_graph"] + "/events").text)[-1]
+    assert event == "problem" and problem["status"] == 422 and problem["type"].endswith("/precedence-cycle")
+    assert set(problem["tasks"]) == {"insert_peg", "place_plate"}
