@@ -20,7 +20,6 @@ import FreeCAD
 
 from arbench_workbench.core import frames as fr
 from arbench_workbench.core import geometry
-from arbench_workbench.core import tasks as tk
 from arbench_workbench.core.errors import AnnotationError
 from arbench_workbench.core.validation import exported_parts, tasks_of, validate
 
@@ -195,10 +194,7 @@ def _source(doc) -> dict:
 
 def build_package(doc, name: Optional[str] = None) -> tuple:
     """(assembly.json content, {mesh path: STL bytes}) for a validated document."""
-    fr.rebind(doc)
-    for t in tasks_of(doc):
-        tk.update_task(t)
-    errors = [p for p in validate(doc) if p.severity == "error"]
+    errors = [p for p in validate(doc, refresh=True) if p.severity == "error"]
     if errors:
         raise AnnotationError("cannot export '{}': {}".format(doc.Label, "; ".join(str(p) for p in errors)))
     parts = exported_parts(doc)

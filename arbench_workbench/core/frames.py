@@ -82,9 +82,6 @@ class FrameProxy(_Proxy):
     def execute(self, obj):
         rebind_frame(obj)
 
-    def onDocumentRestored(self, obj):
-        obj.Proxy = self
-
 
 class SymmetryProxy(_Proxy):
     def execute(self, obj):
@@ -169,9 +166,10 @@ def _to_offset(offset) -> FreeCAD.Placement:
     return FreeCAD.Placement(FreeCAD.Vector(*values[:3]), FreeCAD.Rotation(yaw, pitch, roll))
 
 
-def make_part_frame(part, *, fixed: bool = False, material: Optional[str] = None,
+def make_part_frame(part, *, fixed: Optional[bool] = None, material: Optional[str] = None,
                     density: Optional[float] = None, name: Optional[str] = None):
-    """The part's own frame (its Placement). It also carries Fixed, MaterialName and Density (kg/m^3)."""
+    """The part's own frame (its Placement). It also carries Fixed, MaterialName and Density (kg/m^3);
+    calling it again on the same part returns the same frame, with the given values changed."""
     _check_part(part)
     existing = part_frame_of(part)
     obj = existing or _new_object(part.Document, name or "{}_frame".format(object_name(part)), FrameProxy)
@@ -181,7 +179,8 @@ def make_part_frame(part, *, fixed: bool = False, material: Optional[str] = None
         _add(obj, "App::PropertyString", "MaterialName", "Part", "material name", "")
         _add(obj, "App::PropertyFloat", "Density", "Part", "density in kg/m^3 (0: unknown)", 0.0)
         obj.Part = part
-    obj.Fixed = bool(fixed) or obj.Fixed
+    if fixed is not None:
+        obj.Fixed = bool(fixed)
     if material is not None:
         obj.MaterialName = material
     if density is not None:

@@ -112,8 +112,15 @@ def _direction(peg: Side, hole: Side) -> Vector:
     tip_out = peg.outward(peg.prim.open_end)
     if hole.prim.open_end_rule == "material":  # a blind hole knows where its mouth is
         return geometry.unit(-mouth_out)
-    if peg.prim.open_end_rule == "material":
+    if peg.prim.open_end_rule == "material":  # so does a peg with a head or a shoulder
         return geometry.unit(tip_out)
+    # a through hole and a plain pin: the pin sticks out on the side it came from
+    u = geometry.unit(hole.axis)
+    p_lo, p_hi = peg.interval_along(hole.origin, u)
+    h_lo, h_hi = hole.interval_along(hole.origin, u)
+    lead = (h_lo + h_hi) / 2 - (p_lo + p_hi) / 2
+    if abs(lead) > DISTANCE_TOLERANCE:
+        return u if lead > 0 else -u
     return geometry.unit(-mouth_out)
 
 
@@ -274,9 +281,6 @@ def assembly_parts(doc) -> list:
 class TaskProxy(fr._Proxy):
     def execute(self, obj):
         update_task(obj)
-
-    def onDocumentRestored(self, obj):
-        obj.Proxy = self
 
 
 def update_task(obj) -> Optional[str]:

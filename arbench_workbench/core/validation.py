@@ -20,8 +20,18 @@ def tasks_of(doc) -> list:
     return [o for o in doc.Objects if fr.arbench_kind(o) == "task"]
 
 
-def validate(doc) -> list:
-    """All problems of the document's annotations: errors block the export, warnings do not."""
+def validate(doc, *, refresh: bool = True) -> list:
+    """All problems of the document's annotations: errors block the export, warnings do not.
+
+    With refresh (the default) every frame is re-bound and every task recomputed first, so the
+    report is about the model as it is now, not as it was at the last recompute.
+    """
+    if refresh:
+        from arbench_workbench.core import tasks as tk
+
+        fr.rebind(doc)
+        for task in tasks_of(doc):
+            tk.update_task(task)
     problems = []
     err = lambda obj, msg: problems.append(Problem("error", obj.Name, msg))  # noqa: E731
     warn = lambda obj, msg: problems.append(Problem("warning", obj.Name, msg))  # noqa: E731
@@ -71,4 +81,36 @@ def validate(doc) -> list:
         for before in task.After:
             if fr.arbench_kind(before) != "task":
                 err(task, "task '{}': '{}' in After is not a task".format(task.Label, before.Label))
+    cycle = precedence_cycle(tasks)
+    if cycle:
+        err(cycle[0], "the task precedences form a cycle: {}".format(" -> ".join(t.Label for t in cycle)))
     return problems
+
+
+def precedence_cycle(tasks: list) -> list:
+    """A cycle of tasks in the user precedences (each must come before the next), or [] when there is none."""
+    state = {}
+    path = []
+
+    def visit(task):
+        state[task.Name] = "open"
+        path.append(task)
+        for before in task.After:
+            if fr.arbench_kind(before) != "task":
+                continue
+            if state.get(before.Name) == "open":
+                return path[path.index(before):] + [before]
+            if before.Name not in state:
+                found = visit(before)
+                if found:
+                    return found
+        state[task.Name] = "done"
+        path.pop()
+        return []
+
+    for task in tasks:
+        if task.Name not in state:
+            found = visit(task)
+            if found:
+                return list(reversed(found))
+    return []
