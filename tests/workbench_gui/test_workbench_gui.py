@@ -248,3 +248,24 @@ def test_a_model_annotated_headless_is_drawn_when_opened(showcase):
     shot = steps(showcase, "showcase_screenshot")
     assert shot["saved"] and shot["view_colours"] > 50
     assert "Traceback" not in showcase["freecad_output"], showcase["freecad_output"]
+
+
+def test_place_task_through_the_gui(gui):
+    place = steps(gui, "place_task_through_gui")
+    assert place["task_types"] == ["place"], place
+    assert place["icons"][0].endswith("PlaceTask.svg")
+
+
+def test_cancelling_the_offset_panel_restores_the_frame(gui):
+    edit = steps(gui, "edit_frame_and_cancel")
+    assert edit["during"] != pytest.approx(edit["before"]["base"])  # the preview moved it
+    assert edit["after"]["offset"] == pytest.approx(edit["before"]["offset"], abs=1e-9)
+    assert edit["after"]["base"] == pytest.approx(edit["before"]["base"], abs=1e-9)
+    assert edit["after"]["axis"] == pytest.approx(edit["before"]["axis"])
+    assert not edit["dialog_open"]
+
+
+def test_a_command_is_one_undo_step(gui):
+    undo = steps(gui, "undo_and_redo_a_command")
+    assert len(undo["made"]) == 1 and undo["gone_after_undo"] and undo["back_after_redo"]
+    assert undo["view_provider_after_redo"] == "ViewProviderFrame"
