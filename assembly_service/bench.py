@@ -1,8 +1,9 @@
 """`arbench bench planner`: the planner's figures, each beside a baseline from the same run.
 
 - compressor_cold_ms: upload + precedence graph + plan through the service's ASGI app, on a fresh
-  app and data directory each time (median of COLD_RUNS); baseline: the same work in-process,
-  without HTTP or the database (compressor_direct_ms).
+  app and data directory each time, with the planner's caches cleared (median of COLD_RUNS; the
+  app's start-up is reported apart); baseline: the same work in-process, without HTTP or the
+  database (compressor_direct_ms).
 - compressor_warm_ms: the same requests again on the same app (the upload is then a duplicate, the
   graph is stored), median of WARM_RUNS.
 - precedence_30_s / precedence_100_s: the generated plate-and-pin stack, with the AABB broad phase;
@@ -69,6 +70,7 @@ def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
     log(f"compressor in-process load+precedence+plan: median {statistics.median(direct):.1f} ms")
     cold, warm, start = [], [], []
     for i in range(COLD_RUNS):
+        _clear_planner_caches()
         with tempfile.TemporaryDirectory(prefix="arbench-bench-") as tmp:
             t0 = time.perf_counter()
             app = create_app(Settings(data_dir=Path(tmp)))
@@ -87,6 +89,14 @@ def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
             "compressor_direct_ms": round(statistics.median(direct), 2),
             "compressor_cold_runs_ms": [round(c, 2) for c in cold],
             "service_start_ms": round(statistics.median(start), 1)}
+
+
+def _clear_planner_caches() -> None:
+    """Forget the parsed default cell and the compiled rule base, so a cold run pays for them."""
+    from assembly_service.planning import cell, process  # noqa: PLC0415
+
+    cell._default_cell.cache_clear()
+    process._rulebase.cache_clear()
 
 
 def precedence_figures(n_parts: int, log: Callable[[str], None]) -> dict[str, Any]:

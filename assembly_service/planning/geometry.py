@@ -7,7 +7,7 @@ shallower than about the tolerance (face contact, a peg in its bore at 0.1 mm cl
 
 A translation sweep is tested exactly: the swept volume's boundary lies on the mesh at the start,
 the mesh at the end and the extrusions of the silhouette edges, so one triangle soup of those
-tests "some surfaces intersect"; one needle test decides "an obstacle is wholly inside".
+tests "some surfaces intersect"; one ray test per body of the obstacle decides "it is wholly inside".
 """
 from __future__ import annotations
 
@@ -21,7 +21,6 @@ import trimesh
 from assembly_service.package.models import AssemblyPackage, Pose
 from assembly_service.planning.errors import PlanningError
 
-NEEDLE_WIDTH = 1e-6  # m; the needle is a sliver triangle, fcl has no segment primitive
 
 
 def pose_matrix(pose: Pose) -> np.ndarray:
@@ -137,17 +136,36 @@ class Sweep:
     hi: np.ndarray
     start_vertices: np.ndarray
     faces: np.ndarray
-    _start: fcl.CollisionObject | None = None
+    _rays: tuple[np.ndarray, ...] | None = None
 
-    @property
-    def start(self) -> fcl.CollisionObject:
-        """The eroded part at its assembled pose (built on first use: only the needle test needs it)."""
-        if self._start is None:
-            self._start = world_object(bvh(self.start_vertices, self.faces))
-        return self._start
+    def enters_start(self, points: np.ndarray) -> bool:
+        """Does a segment from any of `points` back along the motion cross the eroded part at its start?
+
+        Moller-Trumbore, vectorised over the triangles: cheaper than building a BVH for a few rays.
+        """
+        if self._rays is None:
+            v0 = self.start_vertices[self.faces[:, 0]]
+            e1 = self.start_vertices[self.faces[:, 1]] - v0
+            e2 = self.start_vertices[self.faces[:, 2]] - v0
+            p = np.cross(-self.direction, e2)
+            det = np.einsum("ij,ij->i", e1, p)
+            ok = np.abs(det) > 1e-18
+            self._rays = (v0[ok], e1[ok], e2[ok], p[ok], 1.0 / det[ok])
+        v0, e1, e2, p, inv = self._rays
+        back = -self.direction
+        for o in np.atleast_2d(points):
+            t_vec = o - v0
+            u = np.einsum("ij,ij->i", t_vec, p) * inv
+            q = np.cross(t_vec, e1)
+            v = (q @ back) * inv
+            t = np.einsum("ij,ij->i", e2, q) * inv
+            if np.any((u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t <= self.length)):
+                return True
+        return False
 
 
-def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance: float) -> Sweep:
+def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance: float,
+               eps: float = 1e-9) -> Sweep:
     v0 = g.eroded(tolerance)
     faces = np.asarray(g.mesh.faces)
     along = np.asarray(g.mesh.face_normals) @ direction
@@ -157,10 +175,10 @@ def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance:
         np.stack([edges[:, 0], edges[:, 1], edges[:, 1] + n], axis=1),
         np.stack([edges[:, 0], edges[:, 1] + n, edges[:, 0] + n], axis=1),
     ]) if len(edges) else np.zeros((0, 3), dtype=np.int64)
-    # The swept volume's boundary: faces looking back at the start, faces looking ahead at the end,
-    # and the silhouette edges' extrusions.
+    # The swept volume's boundary: faces looking back (or sideways) at the start, faces looking ahead
+    # at the end, and the silhouette edges' extrusions.
     verts = np.concatenate([v0, v0 + direction * length])
-    tris = np.concatenate([faces[along <= 0], faces[along >= 0] + n, quads])
+    tris = np.concatenate([faces[along <= eps], faces[along > eps] + n, quads])
     lo, hi = verts.min(axis=0), verts.max(axis=0)
     return Sweep(g.name, direction, length, world_object(bvh(verts, tris)), lo, hi, v0, faces)
 
@@ -172,13 +190,8 @@ def sweep_hits(scene: Scene, sweep: Sweep, obstacle: str) -> bool:
         return True
     # No surfaces cross: each body of the obstacle is wholly inside the swept volume or wholly outside.
     # A point p is inside iff the segment p -> p - shift enters the part at its start pose.
-    points = o.representatives()
-    shift = sweep.direction * sweep.length
-    side = _perpendicular(sweep.direction) * NEEDLE_WIDTH
-    needles = np.concatenate([points, points - shift, points - shift + side])
-    k = len(points)
-    tris = np.stack([np.arange(k), np.arange(k) + k, np.arange(k) + 2 * k], axis=1)
-    return scene.collide(world_object(bvh(needles, tris)), sweep.start)
+    scene.queries += 1
+    return sweep.enters_start(o.representatives())
 
 
 def _silhouette_edges(mesh: trimesh.Trimesh, direction: np.ndarray, eps: float = 1e-9) -> np.ndarray:
@@ -198,12 +211,6 @@ def _silhouette_edges(mesh: trimesh.Trimesh, direction: np.ndarray, eps: float =
     vec = np.asarray(mesh.vertices)[edges[:, 1]] - np.asarray(mesh.vertices)[edges[:, 0]]
     keep = np.linalg.norm(np.cross(vec, direction), axis=1) > eps * np.maximum(np.linalg.norm(vec, axis=1), eps)
     return edges[keep]
-
-
-def _perpendicular(d: np.ndarray) -> np.ndarray:
-    axis = np.eye(3)[int(np.argmin(np.abs(d)))]
-    u = np.cross(d, axis)
-    return u / np.linalg.norm(u)
 
 
 def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
