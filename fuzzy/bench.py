@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -40,8 +41,10 @@ def run(log: Callable[[str], None]) -> dict:
             sim.input[k] = v
         sim.compute()
 
-    sk_once()
-    sk = _best_per_call(sk_once, calls=20, repeats=3)
+    with warnings.catch_warnings():  # skfuzzy 0.5 uses a numpy call form that numpy 2 deprecates
+        warnings.simplefilter("ignore", DeprecationWarning)
+        sk_once()
+        sk = _best_per_call(sk_once, calls=20, repeats=3)
     log(f"fuzzy: skfuzzy ControlSystemSimulation  {sk * 1e6:10.1f} us per inference")
     rb.infer(point)
     single = _best_per_call(lambda: rb.infer(point), calls=2000, repeats=5)

@@ -92,16 +92,23 @@ def plot_surface(rb: RuleBase, x: str, y: str, output: str, out_dir: str | os.Pa
                  fixed: Mapping[str, float] | None = None) -> Path:
     plt = _plt()
     X, Y, Z = surface(rb, x, y, output, fixed)
-    fig = plt.figure(figsize=(6.5, 5))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot_surface(X, Y, Z, cmap="viridis", linewidth=0, antialiased=True)
     unit = {v.name: v.unit for v in rb.spec.inputs + rb.spec.outputs}
+    rest = {n: fixed.get(n) if fixed and n in fixed else 0.5 * sum(rb.ranges[n])
+            for n in rb.input_names if n not in (x, y)}
+    fig = plt.figure(figsize=(12, 4.8))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    ax.plot_surface(X, Y, Z, cmap="viridis", linewidth=0, antialiased=True)
+    ax.view_init(elev=30, azim=-125)
     ax.set_xlabel(f"{x} [{unit[x]}]")
     ax.set_ylabel(f"{y} [{unit[y]}]")
     ax.set_zlabel(f"{output} [{unit[output]}]")
-    rest = {n: fixed.get(n) if fixed and n in fixed else 0.5 * sum(rb.ranges[n])
-            for n in rb.input_names if n not in (x, y)}
-    ax.set_title(f"{output} over {x} x {y}" + ("".join(f", {k}={v:g}" for k, v in rest.items())))
+    ax2 = fig.add_subplot(1, 2, 2)
+    filled = ax2.contourf(X, Y, Z, levels=20, cmap="viridis")
+    ax2.contour(X, Y, Z, levels=10, colors="k", linewidths=0.4)
+    fig.colorbar(filled, ax=ax2, label=f"{output} [{unit[output]}]")
+    ax2.set_xlabel(f"{x} [{unit[x]}]")
+    ax2.set_ylabel(f"{y} [{unit[y]}]")
+    fig.suptitle(f"{output} over {x} x {y}" + ("".join(f", {k}={v:g}" for k, v in rest.items())))
     path = Path(out_dir) / f"surface_{output}_{x}_{y}.png"
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     _save(fig, path)

@@ -169,7 +169,8 @@ def _errors(spec: RuleBaseSpec, trials: Mapping[str, np.ndarray]) -> dict[str, n
 
 def fit(spec: RuleBaseSpec, trials: Mapping[str, np.ndarray], *, variables: Sequence[str] | None = None,
         widths: bool = True, weights: bool = False, regularization: float = 0.0,
-        digits: int | None = 4, max_evaluations: int = 2000) -> tuple[RuleBaseSpec, FitReport]:
+        digits: int | None = 4, max_evaluations: int = 2000,
+        tolerance: float = 1e-10) -> tuple[RuleBaseSpec, FitReport]:
     """Fit the sets of `variables` (default: all) to trials; return the tuned spec and a report.
 
     `regularization` pulls the parameters towards their start (useful with few trials); `digits`
@@ -199,7 +200,8 @@ def fit(spec: RuleBaseSpec, trials: Mapping[str, np.ndarray], *, variables: Sequ
         r = np.concatenate([errs[v.name] / s for v, s in zip(spec.outputs, scales)])
         return np.concatenate([r, reg * (x - x0)]) if reg else r
 
-    sol = least_squares(residuals, x0, bounds=(lo, hi), x_scale="jac", max_nfev=max_evaluations)
+    sol = least_squares(residuals, x0, bounds=(lo, hi), x_scale="jac", max_nfev=max_evaluations,
+                        ftol=tolerance, xtol=tolerance, gtol=tolerance)
     tuned = par.decode(sol.x)
     if digits is not None:
         tuned = _round_spec(tuned, digits)
