@@ -57,6 +57,9 @@ class Primitive:
             v = getattr(self, key)
             if v is not None:
                 out[key] = [v.x, v.y, v.z]
+        if self.axial_range is not None:  # a cylinder's or cone's centre: the middle of its axial extent
+            c = self.center + self.axis * ((self.axial_range[0] + self.axial_range[1]) / 2)
+            out["center"] = [c.x, c.y, c.z]
         for key in ("radius", "radii", "half_angle", "area", "length", "extent", "hole"):
             v = getattr(self, key)
             if v is not None:

@@ -171,7 +171,11 @@ def place_parameters(moving: Side, fixed: Side, parts: list, *, angular_toleranc
                               .format(moving.label, fixed.label, abs(gap)))
     face_m = moving.part.Shape.getElement(moving.subname)
     face_f = fixed.part.Shape.getElement(fixed.subname)
-    area = face_m.common(face_f).Area
+    try:
+        area = face_m.common(face_f).Area
+    except Exception as exc:  # an OCC boolean failure: say which faces, not just what OCC said
+        raise AnnotationError("the contact area of {} and {} cannot be computed: {}".format(
+            moving.label, fixed.label, exc)) from exc
     if area <= 1e-9:
         raise AnnotationError("the faces {} and {} do not overlap: their contact area is zero"
                               .format(moving.label, fixed.label))

@@ -92,6 +92,8 @@ def main():
     for p in problems:
         print(p)
     path = os.path.join(out, "compressor.FCStd")
+    if os.path.exists(path):  # else FreeCAD keeps the old file as a .FCStd1 backup
+        os.remove(path)
     doc.saveAs(path)
     FreeCAD.closeDocument(doc.Name)
     if not os.environ.get("ARBENCH_SAMPLE_NO_EXPORT"):

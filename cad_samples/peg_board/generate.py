@@ -77,6 +77,8 @@ def main():
     for p in core.validate(doc):
         print(p)
     path = os.path.join(out, "peg_board.FCStd")
+    if os.path.exists(path):  # else FreeCAD keeps the old file as a .FCStd1 backup
+        os.remove(path)
     doc.saveAs(path)
     FreeCAD.closeDocument(doc.Name)
     if not os.environ.get("ARBENCH_SAMPLE_NO_EXPORT"):

@@ -76,6 +76,7 @@ def test_hole_frame_is_at_its_mouth_pointing_out(fc, block):
     f = fc.core.make_feature_frame(block, local_name(fc, block, "Face", lambda f: isinstance(f.Surface, fc.Part.Cylinder)))
     prim = json.loads(f.Primitive)
     assert (prim["type"], prim["hole"], prim["radius"], prim["extent"]) == ("cylinder", True, 10.0, pytest.approx(40.0))
+    assert prim["center"] == pytest.approx([0, 0, 30]) and prim["axis"] == pytest.approx([0, 0, 1])
     assert_pose(fc, f.PoseInPart, (0, 0, 50), z=(0, 0, 1))
 
 
