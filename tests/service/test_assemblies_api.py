@@ -78,7 +78,8 @@ def test_pagination(client):
 
 
 @pytest.mark.parametrize("params, pointer", [({"limit": 0}, "/query/limit"), ({"limit": 101}, "/query/limit"),
-                                             ({"offset": -1}, "/query/offset"), ({"limit": "x"}, "/query/limit")])
+                                             ({"offset": -1}, "/query/offset"), ({"limit": "x"}, "/query/limit"),
+                                             ({"offset": 69517459221245829120}, "/query/offset")])
 def test_bad_pagination_is_a_problem_with_a_pointer(client, params, pointer):
     resp = client.get("/v1/assemblies", params=params)
     assert resp.status_code == 422 and resp.headers["content-type"].startswith("application/problem+json")
