@@ -188,7 +188,8 @@ def make_part_frame(part, *, fixed: Optional[bool] = None, material: Optional[st
             raise AnnotationError("density of '{}' must be positive (kg/m^3), got {}".format(part.Label, density))
         obj.Density = float(density)
     rebind_frame(obj)
-    _attach_view(obj, "part_frame")
+    if existing is None:
+        _attach_view(obj, "part_frame")
     return obj
 
 
@@ -263,7 +264,8 @@ def set_symmetry(part, kind: str, *, frame=None, order: Optional[int] = None, na
     obj.Frame = frame
     obj.Kind = kind
     obj.Order = int(order or 0)
-    _attach_view(obj, "symmetry")
+    if not existing:
+        _attach_view(obj, "symmetry")
     return obj
 
 
@@ -328,6 +330,8 @@ def rebind_frame(obj, shape=None) -> Optional[Problem]:
     else:
         candidates = []
         for other in geometry.element_names(shape, kind):
+            if not geometry.could_be(shape, other, sig["type"]):
+                continue
             prim = _try_classify(obj, shape, other)
             if prim is not None:
                 prim_sig = geometry.signature(prim)

@@ -332,6 +332,18 @@ def _classify_axial(shape, face, subname, surface) -> Primitive:
                      radius=max(radii) if max(radii) > 0 else None, **common)
 
 
+def could_be(shape, subname: str, primitive_type: str) -> bool:
+    """A cheap test whether an element can be of a primitive type, before classifying it in full."""
+    classes = {"plane": (Part.Plane,), "cylinder": (Part.Cylinder,), "cone": (Part.Cone,), "sphere": (Part.Sphere,),
+               "torus": (Part.Toroid,), "line": (Part.Line, Part.LineSegment), "circle": (Part.Circle,),
+               "arc": (Part.Circle,), "ellipse": (Part.Ellipse,)}.get(primitive_type)
+    if classes is None:
+        return True
+    element = get_element(shape, subname)
+    geom = getattr(element, "Surface", None) if element_kind(subname) == "Face" else getattr(element, "Curve", None)
+    return isinstance(geom, classes)
+
+
 # --- signatures and matching ----------------------------------------------------------------------
 
 def signature(prim: Primitive) -> dict:
