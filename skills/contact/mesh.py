@@ -31,8 +31,11 @@ class MeshBody:
         self.obj = fcl.CollisionObject(bvh, fcl.Transform())
         lo, hi = mesh.bounds
         self._corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        self._center = ((lo + hi) / 2).tolist()
+        self.radius = float(np.linalg.norm(hi - lo) / 2)  # bounding sphere about the box centre
         self.T = np.eye(4)
-        self.aabb = (lo.copy(), hi.copy())
+        self.aabb = (lo.tolist(), hi.tolist())
+        self._synced = True
 
     @classmethod
     def load(cls, name: str, path: Path) -> "MeshBody":
@@ -43,19 +46,42 @@ class MeshBody:
             raise ContactError(f"part '{name}': {path} is not a triangle mesh")
         return cls(name, mesh)
 
-    def set_pose(self, T: np.ndarray) -> None:
+    def set_pose(self, T: np.ndarray, lazy: bool = False) -> None:
+        """Move the body; `lazy` defers the FCL transform and the box until they are needed."""
         self.T = np.array(T, dtype=float)
-        self.obj.setTransform(fcl.Transform(self.T[:3, :3], self.T[:3, 3]))
-        world = self._corners @ self.T[:3, :3].T + self.T[:3, 3]
-        self.aabb = (world.min(axis=0), world.max(axis=0))
+        self._synced = False
+        if not lazy:
+            self.sync()
 
-    def near(self, other: "MeshBody", margin: float) -> bool:
-        (alo, ahi), (blo, bhi) = self.aabb, other.aabb
-        return bool(np.all(alo - margin <= bhi) and np.all(blo - margin <= ahi))
+    def sync(self) -> None:
+        if not self._synced:
+            self.obj.setTransform(fcl.Transform(self.T[:3, :3], self.T[:3, 3]))
+            world = self._corners @ self.T[:3, :3].T + self.T[:3, 3]
+            self.aabb = (world.min(axis=0).tolist(), world.max(axis=0).tolist())
+            self._synced = True
+
+    def sphere(self) -> tuple[float, float, float, float]:
+        """World centre and radius of the bounding sphere."""
+        T, (cx, cy, cz) = self.T, self._center
+        return (T[0, 0] * cx + T[0, 1] * cy + T[0, 2] * cz + T[0, 3], T[1, 0] * cx + T[1, 1] * cy + T[1, 2] * cz + T[1, 3],
+                T[2, 0] * cx + T[2, 1] * cy + T[2, 2] * cz + T[2, 3], self.radius)
+
+    def near_sphere(self, sphere: tuple[float, float, float, float], margin: float) -> bool:
+        """Whether a sphere comes within `margin` of this body's (synced) box."""
+        lo, hi = self.aabb
+        r = sphere[3] + margin
+        d2 = 0.0
+        for i in range(3):
+            c = sphere[i]
+            e = lo[i] - c if c < lo[i] else c - hi[i] if c > hi[i] else 0.0
+            d2 += e * e
+        return d2 <= r * r
 
 
 def mesh_contact(held: MeshBody, other: MeshBody, max_contacts: int) -> RawContact | None:
     """The merged contact of `held` against `other`, its normal pushing `held` out, or None."""
+    held.sync()
+    other.sync()
     request = fcl.CollisionRequest(num_max_contacts=max_contacts, enable_contact=True)
     result = fcl.CollisionResult()
     fcl.collide(held.obj, other.obj, request, result)
@@ -71,5 +97,6 @@ def mesh_contact(held: MeshBody, other: MeshBody, max_contacts: int) -> RawConta
     norm = np.linalg.norm(n)
     if norm < 1e-12:
         return None
-    return RawContact(point=(w @ pos) / w.sum(), normal=n / norm, depth=float(depth.max()),
+    point = (w @ pos) / w.sum()
+    return RawContact(point=tuple(point.tolist()), normal=tuple((n / norm).tolist()), depth=float(depth.max()),
                       key=("mesh", other.name), source=f"mesh:{held.name}/{other.name}")

@@ -8,6 +8,7 @@ dragged along) at μ F_n. Every part but the held one is static.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
@@ -100,13 +101,14 @@ class ContactModel:
             analytic.add(other)
             for c in cs:
                 if sign < 0:
-                    c.normal = -c.normal
+                    c.normal = (-c.normal[0], -c.normal[1], -c.normal[2])
                 found.append((c, other))
         body = self._bodies.get(held)
         if body is not None:
-            body.set_pose(T_world_held)
+            body.set_pose(T_world_held, lazy=True)
+            sphere = body.sphere()
             for name, other_body in self._bodies.items():
-                if name == held or name in analytic or not body.near(other_body, self.mesh_margin):
+                if name == held or name in analytic or not other_body.near_sphere(sphere, self.mesh_margin):
                     continue
                 c = mesh_contact(body, other_body, self.params.max_contacts)
                 if c is not None:
@@ -114,50 +116,59 @@ class ContactModel:
         return found
 
     # --- force law ----------------------------------------------------------------------------
-    def step(self, T_world_held: np.ndarray, twist_world: np.ndarray, dt: float) -> ContactResult:
+    def step(self, T_world_held: np.ndarray, twist_world, dt: float) -> ContactResult:
         """The contact wrench on the held part at pose T_world_held moving with twist (v, ω) over dt.
 
         The wrench is about the held part's origin, in world axes; v is the velocity of that origin.
         """
-        wrench = np.zeros(6)
         if self.held is None:
-            return ContactResult(wrench=wrench)
+            self._anchors.clear()
+            return ContactResult(wrench=np.zeros(6))
         T = np.asarray(T_world_held, dtype=float)
-        origin = T[:3, 3]
-        v, w = np.asarray(twist_world[:3], dtype=float), np.asarray(twist_world[3:], dtype=float)
+        ox, oy, oz = T[0, 3], T[1, 3], T[2, 3]
+        vx, vy, vz, wx, wy, wz = twist_world.tolist() if isinstance(twist_world, np.ndarray) else map(float, twist_world)
+        fx = fy = fz = tx = ty = tz = 0.0
         contacts: list[Contact] = []
-        alive: set[tuple] = set()
+        anchors = self._anchors
+        alive = set()
+        held = self.held
         for raw, other in self.raw_contacts(T):
-            k = self.coefficients(self.held, other)
-            r = raw.point - origin
-            vp = v + np.cross(w, r)
-            n = raw.normal
-            vn = float(vp @ n)
+            k = self.coefficients(held, other)
+            (px, py, pz), (nx, ny, nz) = raw.point, raw.normal
+            rx, ry, rz = px - ox, py - oy, pz - oz
+            # velocity of the held part's material point at the contact
+            ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
+            vn = ux * nx + uy * ny + uz * nz
             fn = raw.scale * (k.stiffness * raw.depth - k.damping * vn)
             if fn <= 0.0:
-                self._anchors.pop(raw.key, None)
-                contacts.append(Contact(raw.point, n, raw.depth, 0.0, np.zeros(3), False, raw.source))
+                contacts.append(Contact(raw.point, raw.normal, raw.depth, 0.0, (0.0, 0.0, 0.0), False, raw.source))
                 continue
-            vt = vp - vn * n
-            d = self._anchors.get(raw.key)
-            d = vt * dt if d is None else (d - float(d @ n) * n) + vt * dt
+            ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
+            d = anchors.get(raw.key)
+            if d is None:
+                dx, dy, dz = ux * dt, uy * dt, uz * dt
+            else:
+                dn = d[0] * nx + d[1] * ny + d[2] * nz  # keep the anchor in the current tangent plane
+                dx, dy, dz = d[0] - dn * nx + ux * dt, d[1] - dn * ny + uy * dt, d[2] - dn * nz + uz * dt
             kt, ct = raw.scale * k.tangential_stiffness, raw.scale * k.tangential_damping
-            ft = -kt * d - ct * vt
+            gx, gy, gz = -kt * dx - ct * ux, -kt * dy - ct * uy, -kt * dz - ct * uz
             limit = k.mu * raw.mu_scale * fn
-            mag = float(np.linalg.norm(ft))
+            mag = math.sqrt(gx * gx + gy * gy + gz * gz)
             sliding = mag > limit
             if sliding:
-                ft *= limit / mag if mag > 0 else 0.0
-                d = -ft / kt
-            self._anchors[raw.key] = d
+                f = limit / mag
+                gx, gy, gz = gx * f, gy * f, gz * f
+                dx, dy, dz = -gx / kt, -gy / kt, -gz / kt  # the anchor is dragged along
+            anchors[raw.key] = (dx, dy, dz)
             alive.add(raw.key)
-            f = fn * n + ft
-            wrench[:3] += f
-            wrench[3:] += np.cross(r, f)
-            contacts.append(Contact(raw.point, n, raw.depth, fn, ft, sliding, raw.source))
-        for key in [key for key in self._anchors if key not in alive]:
-            del self._anchors[key]
-        return ContactResult(wrench=wrench, contacts=contacts)
+            Fx, Fy, Fz = fn * nx + gx, fn * ny + gy, fn * nz + gz
+            fx, fy, fz = fx + Fx, fy + Fy, fz + Fz
+            tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
+            contacts.append(Contact(raw.point, raw.normal, raw.depth, fn, (gx, gy, gz), sliding, raw.source))
+        if len(alive) != len(anchors):
+            for key in [key for key in anchors if key not in alive]:
+                del anchors[key]
+        return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), contacts=contacts)
 
 
 def pairs_for(parts: Iterable[str], pairs: Sequence) -> list:

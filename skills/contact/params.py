@@ -33,10 +33,10 @@ class ContactParams(BaseModel):
     damping: float = Field(default=200.0, ge=0, description="normal penalty damping, N s/m")
     mu: float = Field(default=0.15, ge=0, description="Coulomb friction coefficient")
     tangential_stiffness: float | None = Field(
-        default=None, gt=0, description="stick spring, N/m (default: the normal stiffness)"
+        default=None, gt=0, description="stick spring, N/m (default: a quarter of the normal stiffness)"
     )
     tangential_damping: float | None = Field(
-        default=None, ge=0, description="stick damper, N s/m (default: the normal damping)"
+        default=None, ge=0, description="stick damper, N s/m (default: a quarter of the normal damping)"
     )
     max_contacts: int = Field(default=64, ge=1, description="FCL contacts gathered per mesh pair and step")
     pairs: list[MaterialPair] = []
@@ -53,7 +53,9 @@ class ContactParams(BaseModel):
                 kt = p.tangential_stiffness if p.tangential_stiffness is not None else kt
                 ct = p.tangential_damping if p.tangential_damping is not None else ct
                 break
-        return PairCoefficients(k, c, mu, kt if kt is not None else k, ct if ct is not None else c)
+        # A softer stick spring than the normal one keeps a force loop closed through several
+        # sticking contacts stable at the same gain (see docs/README-contact.md).
+        return PairCoefficients(k, c, mu, kt if kt is not None else k / 4, ct if ct is not None else c / 4)
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,8 +12,12 @@ a rotational stiffness. The peg cross-section is taken exactly (the ring's extre
 displacement direction), which keeps the result exact for tilts well below a radian.
 
 Frames: the peg frame sits at the centre of the tip face with z along the axis, out of the tip
-(the insertion direction); the hole frame sits at the centre of the mouth (the top face plane)
-with z along the axis, out of the hole. `peg_z_out_of_tip=False` / `hole_z_out_of_hole=False`
+(the insertion direction; a frame elsewhere on the axis gives `tip_offset`, the distance from
+its origin to the tip face along that z, e.g. peg_chamfer for a frame at the top of the tip
+chamfer); the hole frame sits at the centre of the mouth (the top face plane)
+with z along the axis, out of the hole; the part around the bore is modelled as a ring block
+`top_face_width` wide (default: the hole radius) reaching as far below the bottom, so parts
+beside it are not inside it. `peg_z_out_of_tip=False` / `hole_z_out_of_hole=False`
 take frames whose z points the other way.
 """
 from __future__ import annotations
@@ -29,19 +33,11 @@ from .frames import FLIP_Z, frame_in_part, invert
 from .raw import RawContact
 
 _EPS = 1e-12
-_BOTTOM, _WALL, _CHAMFER, _TOP = 0, 1, 2, 3          # hole profile segments
-_TIP, _PEG_CHAMFER, _SIDE, _PEG_TOP = 0, 1, 2, 3     # peg profile segments
-_HOLE_NAMES = ("bottom", "wall", "chamfer", "top_face")
+_BOTTOM, _WALL, _CHAMFER, _TOP, _OUTER, _BASE = 0, 1, 2, 3, 4, 5  # hole profile segments
+_TIP, _PEG_CHAMFER, _SIDE, _PEG_TOP = 0, 1, 2, 3                   # peg profile segments
+_HOLE_NAMES = ("bottom", "wall", "chamfer", "top_face", "outer_wall", "base")
+_HOLE_FACES = (_BOTTOM, _TOP, _BASE)
 _PEG_NAMES = ("tip_face", "peg_chamfer", "peg_side", "peg_top")
-
-
-def _segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Distances (m, s) from points P (m, 2) to segments A->B (s, 2), and the closest points (m, s, 2)."""
-    AB = B - A
-    t = np.einsum("msk,sk->ms", P[:, None, :] - A[None], AB) / np.einsum("sk,sk->s", AB, AB)
-    np.clip(t, 0.0, 1.0, out=t)
-    Q = A[None] + t[..., None] * AB[None]
-    return np.linalg.norm(P[:, None, :] - Q, axis=2), Q
 
 
 class PegInHole:
@@ -53,7 +49,8 @@ class PegInHole:
                  peg_radius: float, hole_radius: float, hole_depth: float,
                  peg_chamfer: float = 0.0, hole_chamfer: float = 0.0, peg_length: float | None = None,
                  peg_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True,
-                 face_points: int = 8, top_face_width: float = 1.0, name: str | None = None) -> None:
+                 tip_offset: float = 0.0, face_points: int = 8, top_face_width: float | None = None,
+                 name: str | None = None) -> None:
         self.name = name or f"{peg_part}_in_{hole_part}"
         checks = {"peg_radius": peg_radius, "hole_radius": hole_radius, "hole_depth": hole_depth}
         for field, value in checks.items():
@@ -73,7 +70,12 @@ class PegInHole:
             raise ContactError(f"{self.name}: peg_length must exceed peg_chamfer")
         self.peg_z_out_of_tip, self.hole_z_out_of_hole = peg_z_out_of_tip, hole_z_out_of_hole
         self._flip_peg, self._flip_hole = not peg_z_out_of_tip, not hole_z_out_of_hole
-        self._build_profiles(face_points, top_face_width)
+        self.tip_offset = float(tip_offset)
+        width = self.hole_radius if top_face_width is None else float(top_face_width)
+        if not width > 0:
+            raise ContactError(f"{self.name}: top_face_width must be > 0 (got {top_face_width})")
+        self.top_face_width = width
+        self._build_profiles(face_points, width)
         self.T_peg_part_frame: np.ndarray | None = None
         self.T_hole_part_frame: np.ndarray | None = None
 
@@ -90,23 +92,24 @@ class PegInHole:
         r, cp, L = self.peg_radius, self.peg_chamfer, self.peg_length
         self.r_tip = r - cp
         self.r_outer = R + ch
-        # (rho, z) in the hole frame: bottom, wall, chamfer, top face.
-        hv = np.array([[0.0, -H], [R, -H], [R, -ch], [R + ch, 0.0], [R + ch + top_face_width, 0.0]])
-        self._hA, self._hB = hv[:-1].copy(), hv[1:].copy()
+        # (rho, z) in the hole frame: bottom, wall, chamfer, top face, then the block's outer wall and base
+        # (the block around the bore is a ring top_face_width wide and as deep again below the bottom).
+        Ro, W = R + ch, top_face_width
+        self._hole_segments = _segments([(0.0, -H), (R, -H), (R, -ch), (Ro, 0.0), (Ro + W, 0.0), (Ro + W, -H - W),
+                                         (0.0, -H - W)])
+        self._block = (Ro + W, -H - W)
         # (rho', s) in the peg frame, s from the tip into the peg: tip face, chamfer, side, top.
-        pv = np.array([[0.0, 0.0], [r - cp, 0.0], [r, cp], [r, L], [0.0, L]])
-        self._pA, self._pB = pv[:-1].copy(), pv[1:].copy()
-        if cp > 0:
-            self._peg_s, self._peg_r = np.array([0.0, cp, L]), np.array([r - cp, r, r])
-        else:
-            self._peg_s, self._peg_r = np.array([0.0, L]), np.array([r, r])
-        if ch > 0:
-            self._hole_z, self._hole_r = np.array([-H, -ch, 0.0]), np.array([R, R, R + ch])
-        else:
-            self._hole_z, self._hole_r = np.array([-H, 0.0]), np.array([R, R])
-        phi = np.arange(face_points) * (2 * math.pi / face_points)
-        self._face_cos, self._face_sin = np.cos(phi), np.sin(phi)
+        self._peg_segments = _segments([(0.0, 0.0), (r - cp, 0.0), (r, cp), (r, L), (0.0, L)])
+        self._peg_stations = [(0.0, r - cp), (cp, r), (L, r)] if cp > 0 else [(0.0, r), (L, r)]
+        self._hole_stations = [(-H, R), (-ch, R), (0.0, R + ch)] if ch > 0 else [(-H, R), (0.0, R)]
+        self._face_dirs = [(math.cos(2 * math.pi * i / face_points), math.sin(2 * math.pi * i / face_points))
+                           for i in range(face_points)]
         self._face_scale = 1.0 / face_points
+        self._keys_peg = [(self.name, "peg_vertex", i) for i in range(len(self._peg_stations))]
+        self._keys_hole = [(self.name, "hole_vertex", i) for i in range(len(self._hole_stations))]
+        self._keys_face = [(self.name, "face", i) for i in range(face_points)]
+        self._hole_cache_key: bytes | None = None
+        self._hole_cache = None
 
     def bind(self, world: WorldModel) -> None:
         """Resolve the two frames against the world model."""
@@ -117,7 +120,10 @@ class PegInHole:
                 raise ContactError(f"{self.name}: no part named '{part}' in the world") from exc
         Tp = frame_in_part(world, self.peg_part, self.peg_frame, f"{self.name}.peg_frame")
         Th = frame_in_part(world, self.hole_part, self.hole_frame, f"{self.name}.hole_frame")
-        self.T_peg_part_frame = Tp @ FLIP_Z if self._flip_peg else Tp
+        Tp = Tp @ FLIP_Z if self._flip_peg else Tp
+        shift = np.eye(4)
+        shift[2, 3] = self.tip_offset  # from the frame origin to the tip face, along z out of the tip
+        self.T_peg_part_frame = Tp @ shift
         self.T_hole_part_frame = Th @ FLIP_Z if self._flip_hole else Th
 
     # --- geometry -----------------------------------------------------------------------------
@@ -131,114 +137,142 @@ class PegInHole:
         """How far the peg tip is below the mouth plane, along the hole axis (m; negative above it)."""
         return float(-self.peg_in_hole_frame(T_world_peg_part, T_world_hole_part)[2, 3])
 
-    def _inside_hole(self, rho: np.ndarray, z: np.ndarray) -> np.ndarray:
+    def _hole_frame(self, T_world_hole_part: np.ndarray) -> tuple[np.ndarray, list[list[float]]]:
+        """(T_hole_world, T_world_hole as nested lists), cached while the hole part does not move."""
+        key = T_world_hole_part.tobytes()
+        if self._hole_cache_key != key:
+            T_wh = T_world_hole_part @ self.T_hole_part_frame
+            self._hole_cache = (invert(T_wh), T_wh.tolist())
+            self._hole_cache_key = key
+        return self._hole_cache
+
+    def _hole_sdf(self, rho: float, z: float) -> tuple[int, float, float, float] | None:
+        """For a point (rho, z) inside the hole's solid: (segment, depth, closest rho, closest z)."""
         R, H, ch = self.hole_radius, self.hole_depth, self.hole_chamfer
-        free_radius = np.where(z <= -ch, R, R + (z + ch))
-        return (z < 0.0) & ((z < -H) | (rho > free_radius))
+        if z >= 0.0 or rho >= self._block[0] or z <= self._block[1]:
+            return None
+        if z >= -H:
+            free = R if z <= -ch else R + (z + ch)
+            if rho <= free:
+                return None
+        return _nearest(self._hole_segments, rho, z)
 
-    def _inside_peg(self, rho: np.ndarray, s: np.ndarray) -> np.ndarray:
-        radius = np.where(s < self.peg_chamfer, self.r_tip + s, self.peg_radius)
-        return (s > 0.0) & (s < self.peg_length) & (rho < radius)
-
-    @staticmethod
-    def _directions(C: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Unit horizontal directions from the hole axis to points C (k, 3); ties take the tilt direction."""
-        n = np.hypot(C[:, 0], C[:, 1])
-        u = np.zeros((len(C), 3))
-        ok = n > 1e-12
-        u[ok, 0], u[ok, 1] = C[ok, 0] / n[ok], C[ok, 1] / n[ok]
-        if not ok.all():
-            tb = math.hypot(b[0], b[1])
-            u[~ok, 0], u[~ok, 1] = ((-b[0] / tb, -b[1] / tb) if tb > 1e-12 else (1.0, 0.0))
-        return u
-
-    def _peg_points_in_hole(self, X: np.ndarray, horizontal: bool):
-        """Peg points X (k, 3, hole frame) inside the hole solid: (index, depth, normal, segment)."""
-        rho = np.hypot(X[:, 0], X[:, 1])
-        inside = self._inside_hole(rho, X[:, 2])
-        if not inside.any():
-            return []
-        idx = np.nonzero(inside)[0]
-        P = np.stack([rho[idx], X[idx, 2]], axis=1)
-        d, Q = _segment_distance(P, self._hA, self._hB)
-        seg = np.argmin(d, axis=1)
-        out = []
-        for j, i in enumerate(idx):
-            sg = int(seg[j])
-            if (sg in (_BOTTOM, _TOP)) != horizontal:
-                continue
-            depth = float(d[j, sg])
-            if depth <= _EPS:
-                continue
-            q = Q[j, sg]
-            er = X[i, :2] / rho[i] if rho[i] > 1e-12 else np.array([1.0, 0.0])
-            dr, dz = q[0] - P[j, 0], q[1] - P[j, 1]
-            normal = np.array([dr * er[0], dr * er[1], dz]) / depth
-            out.append((int(i), depth, normal, sg))
-        return out
+    def _peg_sdf(self, rho: float, s: float) -> tuple[int, float, float, float] | None:
+        """For a point (rho, s) inside the peg (peg frame): (segment, depth, closest rho, closest s)."""
+        if s <= 0.0 or s >= self.peg_length:
+            return None
+        radius = self.r_tip + s if s < self.peg_chamfer else self.peg_radius
+        if rho >= radius:
+            return None
+        return _nearest(self._peg_segments, rho, s)
 
     def contacts(self, T_world_peg_part: np.ndarray, T_world_hole_part: np.ndarray) -> list[RawContact]:
         """Penetrations of the pair; normals push the PEG out, in world axes."""
-        T_hole = T_world_hole_part @ self.T_hole_part_frame
-        Rwh, pwh = T_hole[:3, :3], T_hole[:3, 3]
-        T = invert(T_hole) @ (T_world_peg_part @ self.T_peg_part_frame)
-        p0, Rhp = T[:3, 3], T[:3, :3]
-        b = -Rhp[:, 2]  # from the tip into the peg body
+        if self.T_peg_part_frame is None:
+            raise ContactError(f"{self.name}: bind(world) was not called")
+        T_hw, Wh = self._hole_frame(T_world_hole_part)
+        M = (T_hw @ T_world_peg_part @ self.T_peg_part_frame).tolist()
+        px, py, pz = M[0][3], M[1][3], M[2][3]
+        bx, by, bz = -M[0][2], -M[1][2], -M[2][2]  # from the tip into the peg body
         out: list[RawContact] = []
+        L = self.peg_length
+        if pz - self.peg_radius > 0.0 and pz + L * bz - self.peg_radius > 0.0:
+            return out  # the whole peg is above the mouth plane
+        (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = Wh[0], Wh[1], Wh[2]
+        name = self.name
 
-        def emit(x: np.ndarray, n: np.ndarray, depth: float, key: tuple, feature: str, scale: float = 1.0) -> None:
-            out.append(RawContact(point=Rwh @ x + pwh, normal=Rwh @ n, depth=depth, key=(self.name, *key),
-                                  source=f"{self.kind}:{self.name}/{feature}", scale=scale))
+        def emit(x, y, z, nx, ny, nz, depth, key, feature, scale=1.0):
+            out.append(RawContact(
+                (r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty, r20 * x + r21 * y + r22 * z + tz),
+                (r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz),
+                depth, key, f"{self.kind}:{name}/{feature}", scale))
 
-        # Early out: the whole peg is above the mouth plane.
-        reach = self.peg_radius
-        if p0[2] - reach > 0.0 and p0[2] + self.peg_length * b[2] - reach > 0.0:
-            return out
+        tb = math.hypot(bx, by)
+        fallback = (-bx / tb, -by / tb) if tb > 1e-12 else (1.0, 0.0)
 
         # 1) peg vertex rings against the hole's wall and chamfer.
-        C = p0[None, :] + self._peg_s[:, None] * b[None, :]
-        u = self._directions(C, b)
-        w = u - (u @ b)[:, None] * b[None, :]
-        w /= np.linalg.norm(w, axis=1)[:, None]
-        X = C + self._peg_r[:, None] * w
-        for i, depth, n, sg in self._peg_points_in_hole(X, horizontal=False):
-            emit(X[i], n, depth, ("peg_vertex", i), _HOLE_NAMES[sg])
+        for i, (s, r) in enumerate(self._peg_stations):
+            cx, cy, cz = px + s * bx, py + s * by, pz + s * bz
+            if cz - r > 0.0:
+                continue
+            n = math.hypot(cx, cy)
+            ux, uy = (cx / n, cy / n) if n > 1e-12 else fallback
+            ub = ux * bx + uy * by
+            wx, wy, wz = ux - ub * bx, uy - ub * by, -ub * bz
+            wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+            X, Y, Z = cx + r * wx / wn, cy + r * wy / wn, cz + r * wz / wn
+            rho = math.hypot(X, Y)
+            hit = self._hole_sdf(rho, Z)
+            if hit is None or hit[0] in _HOLE_FACES or hit[1] <= _EPS:
+                continue
+            sg, depth, qr, qz = hit
+            dr = (qr - rho) / depth
+            ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
+            emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_peg[i], _HOLE_NAMES[sg])
 
         # 2) hole vertex rings against the peg's chamfer and side.
-        if abs(b[2]) > 1e-9:
-            t = (self._hole_z - p0[2]) / b[2]
-            ok = (t >= 0.0) & (t <= self.peg_length)
-            if ok.any():
-                Cv = p0[None, :] + t[ok, None] * b[None, :]
-                uv = self._directions(Cv, b)
-                V = uv * self._hole_r[ok, None]
-                V[:, 2] = self._hole_z[ok]
-                rel = V - p0[None, :]
-                s = rel @ b
-                radial = rel - s[:, None] * b[None, :]
-                rho = np.linalg.norm(radial, axis=1)
-                inside = self._inside_peg(rho, s)
-                if inside.any():
-                    P = np.stack([rho, s], axis=1)
-                    d, Q = _segment_distance(P, self._pA, self._pB)
-                    seg = np.argmin(d, axis=1)
-                    vid = np.nonzero(ok)[0]
-                    for j in np.nonzero(inside)[0]:
-                        sg = int(seg[j])
-                        if sg in (_TIP, _PEG_TOP) or d[j, sg] <= _EPS:
-                            continue
-                        er = radial[j] / rho[j] if rho[j] > 1e-12 else w[0]
-                        q3 = p0 + Q[j, sg, 1] * b + Q[j, sg, 0] * er
-                        n = (V[j] - q3) / d[j, sg]
-                        emit(V[j], n, float(d[j, sg]), ("hole_vertex", int(vid[j])), _PEG_NAMES[sg])
+        if abs(bz) > 1e-9:
+            for i, (zv, rv) in enumerate(self._hole_stations):
+                t = (zv - pz) / bz
+                if t < 0.0 or t > L:
+                    continue
+                cx, cy = px + t * bx, py + t * by
+                n = math.hypot(cx, cy)
+                ux, uy = (cx / n, cy / n) if n > 1e-12 else fallback
+                vx, vy = rv * ux, rv * uy
+                ax, ay, az = vx - px, vy - py, zv - pz
+                s = ax * bx + ay * by + az * bz
+                qx, qy, qz = ax - s * bx, ay - s * by, az - s * bz
+                rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+                hit = self._peg_sdf(rho, s)
+                if hit is None or hit[0] in (_TIP, _PEG_TOP) or hit[1] <= _EPS:
+                    continue
+                sg, depth, cr, cs = hit
+                if rho > 1e-12:
+                    ex, ey, ez = qx / rho, qy / rho, qz / rho
+                else:
+                    ex, ey, ez = ux, uy, 0.0
+                # the closest peg surface point; the peg moves so that it reaches the vertex
+                sx, sy, sz = px + cs * bx + cr * ex, py + cs * by + cr * ey, pz + cs * bz + cr * ez
+                emit(vx, vy, zv, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth, depth,
+                     self._keys_hole[i], _PEG_NAMES[sg])
 
         # 3) the tip face against the bottom or the top face, sampled around the tip rim.
-        lowest = p0[2] - self.r_tip * math.sqrt(max(0.0, 1.0 - b[2] * b[2]))
-        near_bottom = lowest < -self.hole_depth + 1e-3
-        near_top = lowest < 1e-3 and math.hypot(p0[0], p0[1]) + self.r_tip > self.r_outer - 1e-3
-        if near_bottom or near_top:
-            F = (p0[None, :] + self.r_tip * (self._face_cos[:, None] * Rhp[:, 0][None, :]
-                                             + self._face_sin[:, None] * Rhp[:, 1][None, :]))
-            for i, depth, n, sg in self._peg_points_in_hole(F, horizontal=True):
-                emit(F[i], n, depth, ("face", i), _HOLE_NAMES[sg], self._face_scale)
+        rt = self.r_tip
+        lowest = pz - rt * math.sqrt(max(0.0, 1.0 - bz * bz))
+        if lowest < -self.hole_depth + 1e-3 or (lowest < 1e-3 and math.hypot(px, py) + rt > self.r_outer - 1e-3):
+            e1x, e1y, e1z, e2x, e2y, e2z = M[0][0], M[1][0], M[2][0], M[0][1], M[1][1], M[2][1]
+            scale = self._face_scale
+            for i, (c, s_) in enumerate(self._face_dirs):
+                X, Y, Z = px + rt * (c * e1x + s_ * e2x), py + rt * (c * e1y + s_ * e2y), pz + rt * (c * e1z + s_ * e2z)
+                rho = math.hypot(X, Y)
+                hit = self._hole_sdf(rho, Z)
+                if hit is None or hit[0] not in _HOLE_FACES or hit[1] <= _EPS:
+                    continue
+                sg, depth, qr, qz = hit
+                dr = (qr - rho) / depth
+                ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
+                emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_face[i], _HOLE_NAMES[sg], scale)
         return out
+
+
+def _segments(vertices: list[tuple[float, float]]) -> list[tuple[float, float, float, float, float]]:
+    out = []
+    for (ax, ay), (bx, by) in zip(vertices[:-1], vertices[1:]):
+        dx, dy = bx - ax, by - ay
+        n2 = dx * dx + dy * dy
+        out.append((ax, ay, dx, dy, 1.0 / n2 if n2 > 0.0 else 0.0))  # a zero-length segment acts as a point
+    return out
+
+
+def _nearest(segments, x: float, y: float) -> tuple[int, float, float, float]:
+    """The nearest of the 2D segments to (x, y): (index, distance, closest x, closest y)."""
+    best = (-1, math.inf, 0.0, 0.0)
+    for i, (ax, ay, dx, dy, inv) in enumerate(segments):
+        t = ((x - ax) * dx + (y - ay) * dy) * inv
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+        qx, qy = ax + t * dx, ay + t * dy
+        d = math.hypot(x - qx, y - qy)
+        if d < best[1]:
+            best = (i, d, qx, qy)
+    return best

@@ -3,20 +3,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+Vec = tuple[float, float, float]
 
 
 @dataclass(slots=True)
 class RawContact:
     """A penetration found by a geometry model, before any force is computed.
 
-    `normal` is the unit direction that would push the held part out (world axes); `scale`
-    multiplies the pair's stiffness and damping (a face sampled at n points gets 1/n each);
-    `key` identifies the contact from step to step, for its friction anchor.
+    `point` and `normal` are world 3-tuples; `normal` is the unit direction that pushes the held
+    part out (a pair model gives it for its peg; the contact model flips it when the hole is
+    held). `scale` multiplies the pair's stiffness and damping (a face sampled at n points gets
+    1/n each), `mu_scale` its friction coefficient; `key` identifies the contact from step to
+    step, for its friction anchor.
     """
 
-    point: np.ndarray
-    normal: np.ndarray
+    point: Vec
+    normal: Vec
     depth: float
     key: tuple
     source: str

@@ -5,18 +5,30 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+Vec = tuple[float, float, float]
+
 
 @dataclass(slots=True)
 class Contact:
-    """One contact, in world coordinates. `normal` is the direction the normal force pushes the held part."""
+    """One contact in world coordinates (3-tuples, so the hot path allocates no arrays).
 
-    point: np.ndarray
-    normal: np.ndarray
+    `normal` is the unit direction in which the normal force pushes the held part; `friction`
+    is the tangential force on the held part (N); `sliding` tells slip from stick.
+    """
+
+    point: Vec
+    normal: Vec
     depth: float
     normal_force: float
-    friction_force: np.ndarray
+    friction: Vec
     sliding: bool
-    source: str  # which model and feature produced it, e.g. "peg_in_hole:small_rotor/wall"
+    source: str  # model and feature, e.g. "peg_in_hole:big_rotor_in_housing/wall"
+
+    @property
+    def force(self) -> np.ndarray:
+        """The total contact force on the held part (normal + friction), N."""
+        n, f = self.normal, self.friction
+        return np.array([self.normal_force * n[i] + f[i] for i in range(3)])
 
 
 @dataclass(slots=True)
@@ -37,3 +49,14 @@ class ContactResult:
     @property
     def total_normal_force(self) -> float:
         return float(sum(c.normal_force for c in self.contacts))
+
+    def normal_force(self, feature: str) -> float:
+        """Sum of the normal forces of the contacts whose source ends with `/feature` (e.g. "wall")."""
+        return float(sum(c.normal_force for c in self.contacts if c.source.endswith("/" + feature)))
+
+    def friction_force(self, feature: str) -> np.ndarray:
+        out = np.zeros(3)
+        for c in self.contacts:
+            if c.source.endswith("/" + feature):
+                out += c.friction
+        return out
