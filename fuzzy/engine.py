@@ -37,7 +37,8 @@ class RuleFiring:
 class InferenceResult:
     """Crisp outputs, every rule's firing strength, the clamped inputs and, on request, the aggregated sets.
 
-    `firing` is built on first access (from `strengths`), which keeps a single inference cheap."""
+    Plain fields only, so `dataclasses.asdict` and pydantic serialize it as it is; `firing` is derived
+    on access (building 21 objects per inference would cost more than the inference itself)."""
 
     inputs: dict[str, float]
     outputs: dict[str, float]
@@ -45,16 +46,12 @@ class InferenceResult:
     clamped: list[str] = field(default_factory=list)
     # output name -> {"universe": [...], "membership": [...]}, only with infer(..., explain=True)
     aggregated: dict[str, dict[str, list[float]]] | None = None
-    _rules: tuple[tuple[str, ...], tuple[float, ...]] = field(default=((), ()), repr=False, compare=False)
-    _firing: list[RuleFiring] | None = field(default=None, repr=False, compare=False)
+    rules: tuple[str, ...] = ()  # the rules as written
+    weights: tuple[float, ...] = ()
 
     @property
     def firing(self) -> list[RuleFiring]:
-        if self._firing is None:
-            texts, weights = self._rules
-            self._firing = [RuleFiring(i, t, s, w, s * w)
-                            for i, (t, w, s) in enumerate(zip(texts, weights, self.strengths))]
-        return self._firing
+        return [RuleFiring(i, t, s, w, s * w) for i, (t, w, s) in enumerate(zip(self.rules, self.weights, self.strengths))]
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: inputs, outputs, clamped, rules (index, rule, strength, weight, activation), aggregated."""
@@ -105,7 +102,8 @@ class RuleBase:
                     self._other_sets.append((n, col, s.mf, tuple(s.params)))
                 n += 1
         self._n_sets = n
-        self._gauss_idx = np.array([i for i in range(n) if all(i != o[0] for o in self._other_sets)], dtype=np.intp)
+        others = {o[0] for o in self._other_sets}
+        self._gauss_idx = np.array([i for i in range(n) if i not in others], dtype=np.intp)
         self._gauss_col = np.array(gauss_col, dtype=np.intp)
         self._gauss_c = np.array(gauss_c, dtype=float)
         self._gauss_k = -0.5 / np.array(gauss_s, dtype=float) ** 2 if gauss_s else np.zeros(0)
@@ -243,7 +241,7 @@ class RuleBase:
             aggregated = {o.name: {"universe": o.samples.tolist(), "membership": agg[k].tolist()}
                           for k, o in enumerate(self._outputs)}
         return InferenceResult(dict(zip(self.input_names, values)), outputs, strengths, clamped, aggregated,
-                               (self._texts, self._weights_tuple))
+                               self._texts, self._weights_tuple)
 
     # ---- batch inference ------------------------------------------------------------------------
     def _input_matrix(self, inputs: Mapping[str, Any], clamp: bool) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -308,12 +306,6 @@ class RuleBase:
         if with_clamped:
             result.update({f"clamped_{k}": v for k, v in flags.items()})
         return result
-
-    def aggregated(self, inputs: Mapping[str, float], output: str, *, clamp: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """(universe samples, aggregated membership) of one output for one input, for plotting."""
-        res = self.infer(inputs, clamp=clamp, explain=True)
-        agg = res.aggregated[output]  # type: ignore[index]
-        return np.array(agg["universe"]), np.array(agg["membership"])
 
     def __repr__(self) -> str:
         return (f"RuleBase({self.name!r}, inputs={self.input_names}, outputs={self.output_names}, "

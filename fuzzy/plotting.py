@@ -114,3 +114,31 @@ def plot_surface(rb: RuleBase, x: str, y: str, output: str, out_dir: str | os.Pa
     _save(fig, path)
     plt.close(fig)
     return path
+
+
+def plot_inference(rb: RuleBase, inputs: Mapping[str, float], path: str | os.PathLike, *, clamp: bool = False) -> Path:
+    """One inference explained: each output's sets, its aggregated set (shaded) and the centroid."""
+    plt = _plt()
+    res = rb.infer(inputs, clamp=clamp, explain=True)
+    outs = rb.spec.outputs
+    fig, axes = plt.subplots(1, len(outs), figsize=(5.5 * len(outs), 3.4), squeeze=False)
+    for ax, v in zip(axes[0], outs):
+        agg = res.aggregated[v.name]  # type: ignore[index]
+        x = np.array(agg["universe"])
+        for s in v.sets:
+            ax.plot(x, evaluate(s.mf, s.params, x), lw=0.8, alpha=0.6, label=s.name.replace("_", " "))
+        ax.fill_between(x, agg["membership"], color="tab:gray", alpha=0.5, label="aggregated")
+        y = res.outputs[v.name]
+        ax.axvline(y, color="k", lw=1.5)
+        ax.set_title(f"{v.name} = {y:.4g} {v.unit}")
+        ax.set_xlabel(f"{v.name} [{v.unit}]")
+        ax.set_ylim(0, 1.05)
+        ax.legend(fontsize=7)
+    fig.suptitle(", ".join(f"{k}={val:g}" for k, val in res.inputs.items())
+                 + (f"  (clamped: {', '.join(res.clamped)})" if res.clamped else ""))
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _save(fig, path)
+    plt.close(fig)
+    return path

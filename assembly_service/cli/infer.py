@@ -1,4 +1,4 @@
-"""`arbench infer --length MM --diameter MM --clearance MM [--json] [--clamp] [--rulebase FILE]`."""
+"""`arbench infer --length MM --diameter MM --clearance MM [--json] [--clamp] [--rulebase FILE] [--plot PNG]`."""
 from __future__ import annotations
 
 import argparse
@@ -16,6 +16,10 @@ def _run(args: argparse.Namespace) -> int:
     except (FuzzyError, ValueError) as exc:
         print(f"arbench infer: {exc}", file=sys.stderr)
         return 2
+    if args.plot:
+        from fuzzy.plotting import plot_inference  # noqa: PLC0415 (matplotlib is slow to import)
+
+        plot_inference(rb, res.inputs, args.plot)
     if args.json:
         doc = {**res.outputs, "inputs": res.inputs, "clamped": res.clamped,
                "rules": [{"index": f.index, "rule": f.text, "strength": f.strength, "weight": f.weight,
@@ -41,5 +45,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rulebase", help="a rule-base file (.yaml or .fis); default: the packaged insertion rule base")
     p.add_argument("--clamp", action="store_true", help="clamp out-of-range inputs instead of failing")
     p.add_argument("--json", action="store_true", help="print JSON: outputs, inputs, clamped, rules")
+    p.add_argument("--plot", metavar="PNG", help="also draw each output's aggregated set and centroid")
     p.add_argument("-v", "--verbose", action="store_true", help="also list the rules by activation")
     p.set_defaults(handler=_run)

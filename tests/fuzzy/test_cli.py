@@ -91,3 +91,9 @@ def test_bench_returns_the_documented_keys():
     assert figures["single_speedup"] == pytest.approx(figures["skfuzzy_single_us"] / figures["single_us"])
     assert any("skfuzzy" in line for line in lines)
     json.dumps(figures)
+
+
+def test_infer_plot_draws_the_aggregated_sets(tmp_path, capsys):
+    png = tmp_path / "inference.png"
+    assert main(["infer", "--length", "192", "--diameter", "61", "--clearance", "0.1", "--plot", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

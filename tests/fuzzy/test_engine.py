@@ -1,12 +1,14 @@
 """The engine's MATLAB semantics, checked against hand computation and skfuzzy's own set functions."""
+import dataclasses
 import json
 import math
 
 import numpy as np
 import pytest
 import skfuzzy
+from pydantic import TypeAdapter
 
-from fuzzy import OutOfRangeError, RuleBase, RuleBaseError, RuleBaseSpec
+from fuzzy import InferenceResult, OutOfRangeError, RuleBase, RuleBaseError, RuleBaseSpec
 from fuzzy.engine import BATCH_CHUNK
 from fuzzy.membership import gauss2mf, gaussmf, trapmf, trimf
 
@@ -138,6 +140,11 @@ def test_result_explains_itself_and_serializes_to_json():
     assert doc["outputs"]["y"] == pytest.approx(res.outputs["y"])
     assert [r["rule"] for r in doc["rules"]] == [r["rule"] for r in RULES_TEXT]
     assert rb.infer({"a": 2.0, "b": 6.0}).aggregated is None
+    # a plan can embed the result as it is: pydantic and dataclasses.asdict give the same plain fields
+    dumped = TypeAdapter(InferenceResult).dump_python(res, mode="json")
+    assert dumped == json.loads(json.dumps(dataclasses.asdict(res)))
+    assert dumped["rules"] == [r["rule"] for r in RULES_TEXT] and dumped["weights"] == [1.0, 0.7, 0.4]
+    assert TypeAdapter(InferenceResult).validate_python(dumped).firing == res.firing
 
 
 def test_invalid_rule_bases_fail_with_the_element_named():
