@@ -70,6 +70,14 @@ class _Output:
     midpoint: float  # MATLAB's answer when no rule fires
 
 
+def _is_number(v: Any) -> bool:
+    try:
+        float(v)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 class RuleBase:
     """A compiled rule base. Build it with `RuleBase(spec)`, `load_rulebase(path)` or `insertion_rulebase()`."""
 
@@ -219,7 +227,13 @@ class RuleBase:
         if len(inputs) != len(self.input_names) or any(n not in inputs for n in self.input_names):
             self._check_names(inputs)
         clamped: list[str] = []
-        values = [self._checked(n, float(inputs[n]), clamp, clamped) for n in self.input_names]
+        try:
+            values = [self._checked(n, float(inputs[n]), clamp, clamped) for n in self.input_names]
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, OutOfRangeError) or "NaN" in str(exc):
+                raise
+            bad = next(n for n in self.input_names if not _is_number(inputs[n]))
+            raise ValueError(f"input {bad!r} must be a number, got {inputs[bad]!r}") from None
         if self._all_gauss:
             mu = [math.exp(k * (values[c] - cc) ** 2) for c, cc, k in self._py_gauss]
         else:

@@ -125,6 +125,8 @@ def test_missing_and_unknown_inputs_are_named():
         rb.infer({"a": 1.0})
     with pytest.raises(ValueError, match="unknown input.*c"):
         rb.infer({"a": 1.0, "b": 1.0, "c": 2.0})
+    with pytest.raises(ValueError, match="input 'b' must be a number, got 'wide'"):
+        rb.infer({"a": 1.0, "b": "wide"})
     with pytest.raises(ValueError, match="differ in length"):
         rb.infer_batch({"a": [1.0, 2.0], "b": [1.0]})
 

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from fuzzy import RuleBase, RuleBaseError, insertion_rulebase, load_rulebase, load_spec, save_spec
+from fuzzy import RuleBase, RuleBaseError, dump_yaml, insertion_rulebase, load_rulebase, load_spec, save_spec
+from fuzzy.io import INSERTION_FILE
 from fuzzy.fis import spec_from_fis, spec_to_fis
 
 MATLAB_WRITTEN = """[System]
@@ -101,3 +102,16 @@ def test_insertion_round_trip_through_fis(tmp_path):
 def test_bad_fis_files_fail_with_a_clear_error(edit, match):
     with pytest.raises(RuleBaseError, match=match):
         spec_from_fis(MATLAB_WRITTEN.replace(*edit))
+
+
+def test_yaml_writer_round_trips_and_loader_names_errors(tmp_path):
+    spec = load_spec(INSERTION_FILE)
+    path = save_spec(spec, tmp_path / "copy.yaml")
+    assert load_spec(path) == spec
+    assert "reason:" in path.read_text() and path.read_text() == dump_yaml(spec)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(path.read_text().replace("universe: [0, 400]", "universe: [400, 0]"))
+    with pytest.raises(RuleBaseError, match=r"bad.yaml: invalid rule base:\n  inputs.0: .*'length'.*lo < hi"):
+        load_spec(bad)
+    with pytest.raises(RuleBaseError, match="cannot read rule base"):
+        load_spec(tmp_path / "missing.yaml")
