@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from fastapi import Request
 from starlette.datastructures import UploadFile
+from starlette.exceptions import HTTPException
 
 from assembly_service.package import errors as E
 from assembly_service.package.loader import PackageFiles, UploadLimits, files_from_parts, read_zip
@@ -53,8 +54,13 @@ async def read_upload(request: Request, limits: UploadLimits) -> PackageFiles:
         return read_zip(await read_body(request, limits.max_upload_bytes), limits)
     if media == "multipart/form-data":
         request._body = await read_body(request, limits.max_upload_bytes)  # the form parser reads this copy
-        form = await request.form(max_files=limits.max_files + 1, max_fields=64,
-                                  max_part_size=limits.max_upload_bytes)
+        try:
+            form = await request.form(max_files=limits.max_files, max_fields=64,
+                                      max_part_size=limits.max_upload_bytes)
+        except HTTPException as exc:  # Starlette's multipart parser refuses with a bare 400
+            if "too many files" in str(exc.detail).lower():
+                raise E.too_many_files(f"more than {limits.max_files} files uploaded") from None
+            raise E.PackageError("invalid-multipart", "Invalid multipart body", str(exc.detail), status=400) from None
         try:
             return await _from_form(form, limits)
         finally:

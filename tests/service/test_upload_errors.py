@@ -128,6 +128,22 @@ def test_too_many_entries(tight):
     assert "at most 6" in body["detail"]
 
 
+def test_too_many_multipart_files(tight):
+    client, app = tight
+    files = [("assembly", ("assembly.json", b"{}", "application/json"))]
+    files += [("meshes", (f"m{i}.stl", b"x", "model/stl")) for i in range(8)]
+    body = _problem(client.post("/v1/assemblies", files=files), 413, "too-many-files")
+    assert "6" in body["detail"]
+    _assert_nothing_kept(client, app)
+
+
+def test_malformed_multipart(client, app):
+    resp = client.post("/v1/assemblies", content=b"--xyz\r\nnonsense",
+                       headers={"content-type": "multipart/form-data; boundary=xyz"})
+    assert 400 <= resp.status_code < 500 and resp.headers["content-type"].startswith(PROBLEM)
+    _assert_nothing_kept(client, app)
+
+
 def test_unpacked_total_limit(tight):
     client, app = tight
     import os  # noqa: PLC0415
