@@ -105,7 +105,9 @@ class RuleBase:
             for s in var.sets:
                 self._set_offset[(var.name, s.name)] = n
                 if s.mf == "gaussmf":
-                    gauss_col.append(col), gauss_s.append(s.params[0]), gauss_c.append(s.params[1])
+                    gauss_col.append(col)
+                    gauss_s.append(s.params[0])
+                    gauss_c.append(s.params[1])
                 else:
                     self._other_sets.append((n, col, s.mf, tuple(s.params)))
                 n += 1

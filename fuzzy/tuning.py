@@ -109,20 +109,17 @@ class _Parametrization:
     def encode(self, spec: RuleBaseSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Parameters (in universe-span units), lower and upper bounds."""
         allvars = spec.inputs + spec.outputs
-        x, lo, hi = [], [], []
+        rows: list[tuple[float, float, float]] = []  # (value, lower bound, upper bound)
         for b in self.blocks:
             sets = allvars[b.var_index].sets
             centres = [(sets[j].params[1] - b.lo) / b.span for j in b.set_indices]
-            x.append(centres[0]), lo.append(-1.0), hi.append(2.0)
-            for g in np.diff(centres):
-                x.append(max(g, 2e-3)), lo.append(1e-3), hi.append(1.5)
+            rows.append((centres[0], -1.0, 2.0))
+            rows += [(max(g, 2e-3), 1e-3, 1.5) for g in np.diff(centres)]  # positive gaps keep the order
             if self.widths:
-                for j in b.set_indices:
-                    x.append(sets[j].params[0] / b.span), lo.append(5e-3), hi.append(1.0)
+                rows += [(sets[j].params[0] / b.span, 5e-3, 1.0) for j in b.set_indices]
         if self.weights:
-            for r in spec.rules:
-                x.append(r.weight), lo.append(0.0), hi.append(1.0)
-        x_arr, lo_arr, hi_arr = np.array(x), np.array(lo), np.array(hi)
+            rows += [(r.weight, 0.0, 1.0) for r in spec.rules]
+        x_arr, lo_arr, hi_arr = (np.array(c, dtype=float) for c in zip(*rows)) if rows else (np.zeros(0),) * 3
         return np.clip(x_arr, lo_arr + 1e-9, hi_arr - 1e-9), lo_arr, hi_arr
 
     def decode(self, x: np.ndarray) -> RuleBaseSpec:

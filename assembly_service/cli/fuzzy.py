@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 from fuzzy import FuzzyError, load_rulebase, load_spec, save_spec
-from fuzzy.fis import spec_to_fis
 
 
 def _fixed(pairs: list[str]) -> dict[str, float]:
@@ -55,8 +54,9 @@ def _fit(args: argparse.Namespace) -> int:
 
 
 def _export_fis(args: argparse.Namespace) -> int:
-    save_spec(load_spec(args.rulebase), args.output if str(args.output).endswith(".fis") else f"{args.output}.fis")
-    print(f"wrote {args.output}")
+    out = args.output if str(args.output).lower().endswith(".fis") else Path(f"{args.output}.fis")
+    save_spec(load_spec(args.rulebase), out)
+    print(f"wrote {out}")
     return 0
 
 

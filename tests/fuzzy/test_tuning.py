@@ -97,6 +97,8 @@ def test_fit_on_the_insertion_rule_base_recovers_its_behaviour(tmp_path):
         assert report.rmse_before[name] > 10 * report.rmse_after[name]
         assert np.sqrt(np.mean((pred[name] - held_out[name]) ** 2)) < 1e-3 * span
     assert tuned.variable("length") == start.variable("length")  # untouched variables stay
+    force_centres = [s.params[1] for s in tuned.variable("insertion_force").sets]
+    assert force_centres == sorted(force_centres, reverse=True)  # written very_small (near 0) first
 
 
 def test_read_trials_drops_failures_and_names_bad_cells(tmp_path):
