@@ -198,37 +198,49 @@ def make_feature_frame(part, subname: str, *, role: str = "feature", name: Optio
     """A frame on a vertex, edge or face of `part`, placed by the paper's rules.
 
     picked_point is global (as the GUI reports it). role is "feature", "grasp" or "task".
+    Every check runs before the object is made, so a refused frame leaves nothing behind.
     """
     _check_part(part)
     if role not in ROLE_KINDS:
         raise AnnotationError("role must be one of {}, got '{}'".format(sorted(ROLE_KINDS), role))
     shape = geometry.local_shape(part)
+    local_pick = None
+    if picked_point is not None:
+        local_pick = geometry.placement_of(part).inverse().multVec(FreeCAD.Vector(*picked_point))
     try:
-        geometry.get_element(shape, subname)
+        prim = geometry.classify(shape, subname, edge_parameter=float(edge_parameter), picked_point=local_pick)
     except ValueError as exc:
         raise AnnotationError("part '{}': {}".format(part.Label, exc)) from exc
+    except Exception as exc:  # OCC failures on odd geometry: name the element
+        raise AnnotationError("part '{}': {} cannot be classified: {}".format(part.Label, subname, exc)) from exc
+    approach_vector = None
+    if role == "grasp" and approach is not None:
+        approach_vector = FreeCAD.Vector(*approach)
+        if approach_vector.Length < 1e-9:
+            raise AnnotationError("grasp approach direction must not be zero")
+    offset_placement = _to_offset(offset)
     kind = ROLE_KINDS[role]
     obj = _new_object(part.Document, name or "{}_{}".format(object_name(part), subname), FrameProxy)
-    _add_frame_properties(obj, kind, role)
-    if role == "grasp":
-        _add(obj, "App::PropertyVector", "Approach", "Grasp", "approach direction, in the frame's own axes",
-             FreeCAD.Vector(0, 0, -1))
-        if approach is not None:
-            a = FreeCAD.Vector(*approach)
-            if a.Length < 1e-9:
-                raise AnnotationError("grasp approach direction must not be zero")
-            obj.Approach = geometry.unit(a)
-    obj.Part = part
-    obj.SubElement = subname
-    obj.EdgeParameter = float(edge_parameter)
-    obj.Offset = _to_offset(offset)
-    if picked_point is not None:
-        obj.PickedPoint = geometry.placement_of(part).inverse().multVec(FreeCAD.Vector(*picked_point))
-        obj.UsePickedPoint = True
-    prim = _classify(obj, shape, subname)
-    obj.Signature = json.dumps(geometry.signature(prim), sort_keys=True)
-    _apply(obj, prim)
-    _attach_view(obj, kind)
+    try:
+        _add_frame_properties(obj, kind, role)
+        if role == "grasp":
+            _add(obj, "App::PropertyVector", "Approach", "Grasp", "approach direction, in the frame's own axes",
+                 FreeCAD.Vector(0, 0, -1))
+            if approach_vector is not None:
+                obj.Approach = geometry.unit(approach_vector)
+        obj.Part = part
+        obj.SubElement = subname
+        obj.EdgeParameter = float(edge_parameter)
+        obj.Offset = offset_placement
+        if local_pick is not None:
+            obj.PickedPoint = local_pick
+            obj.UsePickedPoint = True
+        obj.Signature = json.dumps(geometry.signature(prim), sort_keys=True)
+        _apply(obj, prim)
+        _attach_view(obj, kind)
+    except Exception:
+        part.Document.removeObject(obj.Name)
+        raise
     return obj
 
 

@@ -347,34 +347,42 @@ def _reuse_or_make_frame(part, subname: str):
 def make_task(kind: str, moving_part, moving_subname: str, fixed_part, fixed_subname: str, *,
               name: Optional[str] = None, pitch: Optional[float] = None, grasp=None,
               angular_tolerance: float = ANGULAR_TOLERANCE, distance_tolerance: float = DISTANCE_TOLERANCE):
-    """Create an Insert, Place or Screw task between two faces; refuse faces that don't fit with a message."""
+    """Create an Insert, Place or Screw task between two faces; refuse faces that don't fit with a message.
+
+    It creates (or reuses) the feature frames on both faces and the task frame on the moving face.
+    A refused task leaves nothing behind: every check runs first, and a late failure removes what was made.
+    """
+    if pitch is not None and pitch <= 0:
+        raise AnnotationError("the pitch of task '{}' must be positive, got {}".format(name or kind, pitch))
     values = compute(kind, moving_part, moving_subname, fixed_part, fixed_subname, pitch=pitch,
                      angular_tolerance=angular_tolerance, distance_tolerance=distance_tolerance)
     doc = moving_part.Document
-    name = name or "{}_{}".format(kind, fr.object_name(moving_part))
-    moving_frame = _reuse_or_make_frame(moving_part, moving_subname)
-    fixed_frame = _reuse_or_make_frame(fixed_part, fixed_subname)
-    task_frame = fr.make_feature_frame(moving_part, moving_subname, role="task", name="{}_task".format(name))
     if grasp is None:
         grasps = fr.frames_of(doc, moving_part, ("grasp_frame",))
         grasp = grasps[0] if grasps else None
     elif fr.arbench_kind(grasp) != "grasp_frame" or grasp.Part != moving_part:
         raise AnnotationError("'{}' is not a grasp frame of the moving part '{}'".format(
             getattr(grasp, "Label", grasp), moving_part.Label))
-    obj = fr._new_object(doc, name, TaskProxy)
-    _add_task_properties(obj, kind)
-    obj.MovingFrame, obj.FixedFrame, obj.TaskFrame, obj.GraspFrame = moving_frame, fixed_frame, task_frame, grasp
-    obj.AngularTolerance, obj.DistanceTolerance = float(angular_tolerance), float(distance_tolerance)
-    if pitch is not None:
-        if pitch <= 0:
-            raise AnnotationError("the pitch of task '{}' must be positive, got {}".format(name, pitch))
-        obj.Pitch = float(pitch)
-    elif "Pitch" in values:
-        obj.Pitch = values["Pitch"]
-    problem = update_task(obj)
-    if problem:
-        raise AnnotationError(problem)
-    fr._attach_view(obj, "task")
+    name = name or "{}_{}".format(kind, fr.object_name(moving_part))
+    before = {o.Name for o in doc.Objects}
+    try:
+        moving_frame = _reuse_or_make_frame(moving_part, moving_subname)
+        fixed_frame = _reuse_or_make_frame(fixed_part, fixed_subname)
+        task_frame = fr.make_feature_frame(moving_part, moving_subname, role="task", name="{}_task".format(name))
+        obj = fr._new_object(doc, name, TaskProxy)
+        _add_task_properties(obj, kind)
+        obj.MovingFrame, obj.FixedFrame, obj.TaskFrame, obj.GraspFrame = moving_frame, fixed_frame, task_frame, grasp
+        obj.AngularTolerance, obj.DistanceTolerance = float(angular_tolerance), float(distance_tolerance)
+        obj.Pitch = float(pitch) if pitch is not None else float(values.get("Pitch", 0.0))
+        problem = update_task(obj)
+        if problem:
+            raise AnnotationError(problem)
+        fr._attach_view(obj, "task")
+    except Exception:
+        for o in reversed(list(doc.Objects)):
+            if o.Name not in before:
+                doc.removeObject(o.Name)
+        raise
     return obj
 
 

@@ -118,6 +118,12 @@ def test_bad_selections_are_refused_with_their_reasons(fc, board):
     for args, message in cases:
         with pytest.raises(core.AnnotationError, match=message):
             core.make_task(*args)
+    with pytest.raises(core.AnnotationError, match="pitch of task 'screw' must be positive"):
+        core.make_task("screw", peg, peg_face, plate, hole, pitch=-1.0)
+    other_grasp = core.make_grasp_frame(fat, _plane(fc, fat, 30))
+    before += 1
+    with pytest.raises(core.AnnotationError, match="is not a grasp frame of the moving part 'peg'"):
+        core.make_task("insert", peg, peg_face, plate, hole, grasp=other_grasp)
     assert len(doc.Objects) == before  # a refused task leaves nothing behind
     lid.Placement = fc.App.Placement(fc.V(0, 0, 23), fc.App.Rotation())
     with pytest.raises(core.AnnotationError, match="not in contact in the assembled pose: they are 3.0000 mm apart"):
