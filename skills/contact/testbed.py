@@ -145,3 +145,56 @@ def rot_xy(ax: float, ay: float) -> np.ndarray:
     Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     return Ry @ Rx
+
+
+# --- the committed compressor package -----------------------------------------------------------
+REPO_ROOT = Path(__file__).resolve().parents[2]
+PACKAGE_DIR = REPO_ROOT / "cad_samples" / "compressor" / "package"
+
+
+def package_world(package_dir: Path = PACKAGE_DIR) -> tuple[WorldModel, dict[str, dict]]:
+    """The assembly package as a world (world = assembly frame, parts where the package puts them).
+
+    Reads assembly.json directly (skills never imports assembly_service). Returns the world and
+    the package's insert tasks by moving part, each with its parameters and frame names.
+    """
+    import json
+
+    doc = json.loads((package_dir / "assembly.json").read_text())
+    frames: dict[str, list[WorldFrame]] = {}
+    for f in doc["frames"]:
+        frames.setdefault(f["part"], []).append(WorldFrame(
+            name=f["name"], role=f["role"], pose=Pose(xyz=f["pose"]["xyz"], wxyz=f["pose"]["wxyz"]),
+            approach=f.get("approach")))
+    parts = [WorldPart(name=p["name"], mesh=p["mesh"], fixed=p["fixed"], material=(p.get("material") or {}).get("name"),
+                       pose=FramedPose(xyz=p["placement"]["xyz"], wxyz=p["placement"]["wxyz"], relative_to="world"),
+                       frames=frames.get(p["name"], []))
+             for p in doc["parts"]]
+    world = WorldModel(mesh_root=str(package_dir), parts=parts,
+                       robot_base=FramedPose(xyz=[-0.45, 0.0, 0.0], wxyz=IDENTITY, relative_to="world"))
+    inserts = {t["moving_part"]: t for t in doc["tasks"] if t["type"] == "insert"}
+    return world, inserts
+
+
+def package_pair(task: dict, **kw) -> PegInHole:
+    """The PegInHole of a package insert task (its task frame sits on the peg axis at the chamfer top)."""
+    prm = task["parameters"]
+    args = dict(peg_diameter=prm["peg_diameter"], hole_diameter=prm["hole_diameter"],
+                hole_depth=prm["insertion_length"], peg_chamfer=prm["peg_chamfer"], hole_chamfer=prm["hole_chamfer"],
+                peg_length=prm["insertion_length"], tip_offset=prm["peg_chamfer"], top_face_width=0.02)
+    args.update(kw)
+    return PegInHole.from_diameters(task["moving_part"], task["task_frame"], task["fixed_part"], task["fixed_frame"],
+                                    **args)
+
+
+def pose_above(world: WorldModel, pair: PegInHole, height: float, lateral=(0.0, 0.0), tilt=(0.0, 0.0)) -> np.ndarray:
+    """World pose of the peg part that puts its tip `height` above the hole mouth (negative: inside),
+    offset by `lateral` (hole-frame x, y) and tilted by `tilt` (about hole-frame x, y, through the tip)."""
+    hole = world.part(pair.hole_part)
+    T_mouth = hole.pose.matrix() @ pair.T_hole_part_frame
+    T_tip = np.eye(4)
+    # the peg frame's z (out of the tip) points into the hole: a half turn about x, then the tilt
+    T_tip[:3, :3] = rot_xy(*tilt) @ np.diag([1.0, -1.0, -1.0])
+    T_tip[:3, 3] = [lateral[0], lateral[1], height]
+    T_world_tip = T_mouth @ T_tip
+    return T_world_tip @ np.linalg.inv(pair.T_peg_part_frame)
