@@ -157,3 +157,18 @@ def test_bad_selections_for_frames_are_refused(fc, block):
     frame = core.make_feature_frame(block, "Face1")
     with pytest.raises(core.AnnotationError, match="is not a part with a shape|is an ARBench annotation"):
         core.make_feature_frame(frame, "Face1")
+
+
+def test_arc_and_torus_frames(fc, doc):
+    V, Part = fc.V, fc.Part
+    box = Part.makeBox(100, 100, 50)
+    vertical = [e for e in box.Edges if e.BoundBox.XMax < 1e-9 and e.BoundBox.YMax < 1e-9]
+    rounded = add_part(fc, doc, "rounded", box.makeFillet(5, vertical))
+    arc = local_name(fc, rounded, "Edge", lambda e: isinstance(e.Curve, Part.Circle) and abs(e.Curve.Center.z - 50) < 1e-9)
+    f = fc.core.make_feature_frame(rounded, arc)
+    assert f.PrimitiveType == "arc" and json.loads(f.Primitive)["radius"] == pytest.approx(5.0)
+    assert_pose(fc, f.PoseInPart, (5, 5, 50), z=(0, 0, 1))
+    ring = add_part(fc, doc, "ring", Part.makeTorus(20, 5, V(0, 0, 7)))
+    t = fc.core.make_feature_frame(ring, "Face1")
+    assert t.PrimitiveType == "torus" and json.loads(t.Primitive)["radii"] == [20.0, 5.0]
+    assert_pose(fc, t.PoseInPart, (0, 0, 7), z=(0, 0, 1))
