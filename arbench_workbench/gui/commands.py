@@ -22,6 +22,17 @@ def _has_document() -> bool:
     return FreeCAD.ActiveDocument is not None
 
 
+_reported: set = set()
+
+
+def _report_once(command: str, exc: BaseException) -> None:
+    key = (command, type(exc).__name__, str(exc))
+    if key not in _reported:
+        _reported.add(key)
+        FreeCAD.Console.PrintError("ARBench: {} cannot check the selection: {}: {}\n".format(
+            command, type(exc).__name__, exc))
+
+
 class _Command:
     """Base command: a name, an icon, texts, and a transaction around the work."""
 
@@ -31,12 +42,16 @@ class _Command:
     tooltip = ""
 
     def GetResources(self):
-        return {"Pixmap": paths.icon(self.icon), "MenuText": self.menu_text, "ToolTip": self.tooltip}
+        # NoTransaction: FreeCAD would otherwise wrap Activated in its own transaction, swallowing ours and
+        # the offset panel's (so Cancel in the panel would also undo the frame the command just made).
+        return {"Pixmap": paths.icon(self.icon), "MenuText": self.menu_text, "ToolTip": self.tooltip,
+                "CmdType": "NoTransaction"}
 
     def IsActive(self):
         try:
             return _has_document() and self.fits(selection.current_picks())
-        except Exception:  # IsActive runs on every GUI update: a fault here must not spam or crash
+        except Exception as exc:  # IsActive runs on every GUI update: say it once, don't crash or spam
+            _report_once(self.name, exc)
             return False
 
     def fits(self, picks) -> bool:
@@ -54,8 +69,8 @@ class _Command:
             doc.abortTransaction()
             report_error(self.menu_text, exc)
             return
-        doc.commitTransaction()
         doc.recompute()
+        doc.commitTransaction()
         if created is not None:
             self.after(created)
 
@@ -310,8 +325,8 @@ class SuggestTasksCommand(_Command):
             doc.abortTransaction()
             report_error(self.menu_text, exc)
             return
-        doc.commitTransaction()
         doc.recompute()
+        doc.commitTransaction()
 
 
 ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,

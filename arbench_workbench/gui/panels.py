@@ -36,11 +36,10 @@ def _spin(minimum: float, maximum: float, value: float, decimals: int, suffix: s
     return box
 
 
-def offset_of(frame) -> tuple[list[float], list[float]]:
-    """The frame's offset as ([x, y, z] mm, [roll, pitch, yaw] degrees)."""
-    offset = getattr(frame, "Offset", None) or FreeCAD.Placement()
-    yaw, pitch, roll = offset.Rotation.toEuler()  # FreeCAD's Euler order is yaw-pitch-roll (z-y'-x'')
-    return [offset.Base.x, offset.Base.y, offset.Base.z], [roll, pitch, yaw]
+def rpy_of(placement) -> list[float]:
+    """Roll, pitch, yaw in degrees of a Placement's rotation (FreeCAD's Euler order is yaw-pitch-roll)."""
+    yaw, pitch, roll = placement.Rotation.toEuler()
+    return [roll, pitch, yaw]
 
 
 def offset_placement(xyz, rpy_deg) -> "FreeCAD.Placement":
@@ -50,82 +49,81 @@ def offset_placement(xyz, rpy_deg) -> "FreeCAD.Placement":
 
 
 class FrameOffsetPanel:
-    """Task panel that edits a frame's offset (xyz + roll-pitch-yaw) and axis length, with live preview."""
+    """Task panel that edits a frame's Offset (xyz + roll-pitch-yaw, in the frame's own axes) and its
+    AxisLength, previewing every change; OK keeps them as one undo step, Cancel puts the frame back."""
+
+    FIELDS = ("x", "y", "z", "roll (x)", "pitch (y)", "yaw (z)", "axis length")
 
     def __init__(self, frame):
         self.frame = frame
-        self.original = (FreeCAD.Placement(getattr(frame, "Offset", FreeCAD.Placement())),
-                         float(getattr(frame, "AxisLength", 10.0)))
+        self.original_offset = FreeCAD.Placement(frame.Offset)
+        self.original_length = float(frame.AxisLength)
         self.form = QtWidgets.QWidget()
         self.form.setObjectName("ARBench_FrameOffsetPanel")
         self.form.setWindowTitle("Frame offset: " + frame.Label)
         layout = QtWidgets.QFormLayout(self.form)
-        xyz, rpy = offset_of(frame)
-        self.xyz = [_spin(-1e5, 1e5, v, 3, " mm") for v in xyz]
-        self.rpy = [_spin(-360.0, 360.0, v, 3, " °") for v in rpy]
-        self.axis_length = _spin(0.1, 1e4, self.original[1], 2, " mm")
-        for label, box in zip(("x", "y", "z", "roll (x)", "pitch (y)", "yaw (z)", "axis length"),
-                              self.xyz + self.rpy + [self.axis_length]):
+        base = self.original_offset.Base
+        self.xyz = [_spin(-1e5, 1e5, v, 3, " mm") for v in (base.x, base.y, base.z)]
+        self.rpy = [_spin(-360.0, 360.0, v, 3, " °") for v in rpy_of(self.original_offset)]
+        self.axis_length = _spin(0.1, 1e4, self.original_length, 2, " mm")
+        for label, box in zip(self.FIELDS, self.xyz + self.rpy + [self.axis_length]):
             layout.addRow(label, box)
             box.valueChanged.connect(self.preview)
         self.message = QtWidgets.QLabel()
         self.message.setWordWrap(True)
         layout.addRow(self.message)
 
-    def values(self):
-        return [b.value() for b in self.xyz], [b.value() for b in self.rpy], self.axis_length.value()
-
-    def apply(self, xyz, rpy, axis_length) -> None:
-        from arbench_workbench import core
-
-        set_offset = getattr(core, "set_frame_offset", None)
-        placement = offset_placement(xyz, rpy)
-        if set_offset is not None:
-            set_offset(self.frame, placement)
-        else:
-            self.frame.Offset = placement
+    def apply(self, offset, axis_length) -> None:
+        self.frame.Offset = offset
         self.frame.AxisLength = axis_length
         self.frame.Document.recompute()
 
+    def typed(self):
+        return (offset_placement([b.value() for b in self.xyz], [b.value() for b in self.rpy]),
+                self.axis_length.value())
+
     def preview(self, *_):
         try:
-            self.apply(*self.values())
+            self.apply(*self.typed())
             self.message.setText("")
-        except Exception as exc:  # shown in the panel while the user types; accept() reports it properly
+        except Exception as exc:  # shown in the panel while the user types; OK reports it properly
             self.message.setText(str(exc))
 
     def accept(self):
-        import FreeCADGui
-
+        # The previews were made outside any transaction; redo the final change inside one, so that it
+        # is a single undo step. (An aborted transaction with no change in it would, in FreeCAD 0.20,
+        # undo the command before it, so the panel opens one only when it is sure to change something.)
+        doc = self.frame.Document
+        typed = self.typed()
         try:
-            self.apply(*self.values())
+            self.apply(self.original_offset, self.original_length)
+            doc.openTransaction("Frame offset")
+            self.apply(*typed)
         except Exception as exc:
+            doc.abortTransaction()
             report_error("frame offset", exc)
             return False
-        FreeCADGui.ActiveDocument.resetEdit()
-        FreeCADGui.Control.closeDialog()
+        doc.commitTransaction()
+        self._close()
         return True
 
     def reject(self):
-        import FreeCADGui
-
         try:
-            offset, length = self.original
-            xyz, rpy = [offset.Base.x, offset.Base.y, offset.Base.z], offset_of_placement(offset)
-            self.apply(xyz, rpy, length)
+            self.apply(self.original_offset, self.original_length)
         except Exception as exc:
             report_error("frame offset", exc)
+        self._close()
+        return True
+
+    @staticmethod
+    def _close():
+        import FreeCADGui
+
         FreeCADGui.ActiveDocument.resetEdit()
         FreeCADGui.Control.closeDialog()
-        return True
 
     def getStandardButtons(self):
         return int(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
-
-
-def offset_of_placement(placement) -> list[float]:
-    yaw, pitch, roll = placement.Rotation.toEuler()
-    return [roll, pitch, yaw]
 
 
 def run_dialog(dialog) -> int:

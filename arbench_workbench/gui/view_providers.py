@@ -66,13 +66,9 @@ def is_ours(proxy) -> bool:
 
 
 def task_kind(obj) -> str:
-    """'insert', 'place' or 'screw' for a task object, read from whichever property the core uses."""
-    for prop in ("TaskType", "Kind", "Type"):
-        value = getattr(obj, prop, None)
-        if isinstance(value, str) and value.lower() in TASK_ICONS:
-            return value.lower()
-    name = type(getattr(obj, "Proxy", None)).__name__.lower()
-    return next((k for k in TASK_ICONS if k in name), "insert")
+    """'insert', 'place' or 'screw' for a task object."""
+    kind = str(getattr(obj, "TaskType", "")).lower()
+    return kind if kind in TASK_ICONS else "insert"
 
 
 def _is_geo_feature(obj) -> bool:

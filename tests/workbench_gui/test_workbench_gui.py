@@ -123,6 +123,7 @@ def test_frame_offset_panel_edits_the_offset(gui):
     ff = steps(gui, "feature_frame_through_gui")
     assert ff["dialog_open"] and ff["panel_found"] and ff["panel_fields"] == 7
     assert ff["ok_button_found"] and not ff["dialog_open_after_ok"]
+    assert ff["undo_names"] == ["Frame offset", "Feature frame"]  # each its own undo step
     assert ff["offset"]["base"] == pytest.approx([0.0, 0.0, 5.0], abs=1e-6)
     assert ff["offset"]["ypr"] == pytest.approx([90.0, 0.0, 0.0], abs=1e-6)
     after = ff["after_offset"]
@@ -198,6 +199,7 @@ def test_validate_lists_every_problem(gui):
     assert len(val["rows"]) == len(val["core_problems"])
     for row, problem in zip(val["rows"], val["core_problems"]):
         assert row[2] in problem
+    assert any(row[0] == "error" and row[1] == val["stale_frame"] for row in val["rows"]), val["rows"]
 
 
 def test_suggest_tasks_lists_coaxial_pairs_and_creates_the_ticked_ones(gui):
@@ -211,10 +213,13 @@ def test_suggest_tasks_lists_coaxial_pairs_and_creates_the_ticked_ones(gui):
     assert sug["created_tasks"] == [["insert_Peg", "insert", "Peg", "Plate"]]  # only the ticked one
 
 
-def test_a_stale_frame_is_drawn_differently(gui):
+def test_a_frame_that_loses_its_face_is_drawn_stale(gui):
     stale = steps(gui, "stale_frame_is_drawn_differently")
-    assert stale["stale"]["pattern"] != stale["solid_pattern"]
-    assert stale["stale"]["label"].endswith("(stale)")
+    fresh, lost = stale["fresh"], stale["stale"]
+    assert not fresh["stale"] and lost["stale"]
+    assert lost["pattern"] != fresh["pattern"]
+    assert lost["label"] == fresh["label"] + " (stale)"
+    assert lost["base"] == pytest.approx([85.0, 45.0, 50.0], abs=1e-6)  # keeps its last placement
 
 
 def test_view_providers_come_back_when_the_document_is_reopened(gui):
