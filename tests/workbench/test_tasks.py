@@ -179,3 +179,21 @@ def test_suggest_insert_tasks_finds_the_rotor_bores(fc, doc):
     assert task.Clearance == pytest.approx(0.10, abs=1e-9)
     assert {(x.moving_part.Name, x.fixed_part.Name) for x in fc.core.suggest_insert_tasks(doc)} == {
         ("big_rotor", "housing")}  # an existing task is not offered again
+
+
+def test_hole_chamfer_and_direction_of_a_stub_entering_the_lid(fc):
+    doc = open_sample(fc, "compressor")
+    try:
+        from arbench_workbench.core import tasks
+
+        rotor, lid = doc.getObject("small_rotor"), doc.getObject("lid")
+        stub = _cyl(fc, rotor, 10.0)
+        hole = _cyl(fc, lid, 11.0, -55.0)
+        v = tasks.compute("insert", rotor, stub, lid, hole)
+        assert v["Clearance"] == pytest.approx(2.0)
+        assert v["HoleChamfer"] == pytest.approx(1.5)  # the lid's holes are chamfered at their lower edge
+        assert v["PegChamfer"] == 0.0
+        assert tuple(v["AssemblyDirection"]) == pytest.approx((0, 0, 1))  # the stub rises into the lid
+        assert v["InsertionLength"] == pytest.approx(20.0 - 1.5)  # lid 20 mm thick, less the chamfer
+    finally:
+        fc.App.closeDocument(doc.Name)
