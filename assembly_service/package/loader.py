@@ -322,7 +322,7 @@ def load_meshes(pkg: AssemblyPackage, files: PackageFiles, limits: UploadLimits)
         data = files.meshes[part.mesh]
         where = f"/parts/{i}/mesh"
         try:
-            mesh = cache.get(part.mesh) or parse_stl(data)
+            mesh = cache[part.mesh] if part.mesh in cache else parse_stl(data)
         except Exception as exc:  # trimesh raises many types on a corrupt file
             problems.append(ErrorItem(where, f"part '{part.name}': '{part.mesh}' does not load: {exc}", part=part.name))
             continue

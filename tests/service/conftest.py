@@ -17,14 +17,9 @@ TABLES = ("plans", "assembly_meshes", "assemblies", "meshes")
 
 
 @pytest.fixture(scope="session")
-def postgres_database(request) -> Iterator[str]:
+def postgres_database(postgres_url) -> Iterator[str]:
     """A uniquely named database on the test PostgreSQL server, dropped after the session."""
-    from tests.conftest import missing  # noqa: PLC0415
-    import os  # noqa: PLC0415
-
-    server = os.environ.get("ARBENCH_TEST_POSTGRES_URL")
-    if not server:
-        missing("PostgreSQL (ARBENCH_TEST_POSTGRES_URL)")
+    server = postgres_url
     name = f"arbench_test_{uuid.uuid4().hex[:12]}"
     admin = create_engine(server, isolation_level="AUTOCOMMIT")
     with admin.connect() as conn:
