@@ -87,6 +87,8 @@ class Scene:
 
     parts: dict[str, PartGeometry]
     queries: int = 0
+    _names: list[str] = field(default_factory=list)
+    _boxes: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def build(cls, pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]) -> "Scene":
@@ -102,8 +104,12 @@ class Scene:
 
     def overlapping(self, lo: np.ndarray, hi: np.ndarray, exclude: str, pad: float = 0.0) -> list[str]:
         """Names of the parts whose AABB overlaps [lo, hi] grown by `pad` (the broad phase)."""
-        return [n for n, g in self.parts.items()
-                if n != exclude and np.all(g.lo <= hi + pad) and np.all(lo - pad <= g.hi)]
+        if self._boxes is None:
+            self._names = list(self.parts)
+            self._boxes = (np.array([g.lo for g in self.parts.values()]), np.array([g.hi for g in self.parts.values()]))
+        los, his = self._boxes
+        hit = np.all(los <= hi + pad, axis=1) & np.all(lo - pad <= his, axis=1)
+        return [n for n, h in zip(self._names, hit) if h and n != exclude]
 
     def collide(self, a: fcl.CollisionObject, b: fcl.CollisionObject) -> bool:
         self.queries += 1
@@ -147,21 +153,24 @@ class Sweep:
             v0 = self.start_vertices[self.faces[:, 0]]
             e1 = self.start_vertices[self.faces[:, 1]] - v0
             e2 = self.start_vertices[self.faces[:, 2]] - v0
-            p = np.cross(-self.direction, e2)
+            p = _cross(np.broadcast_to(-self.direction, e2.shape), e2)
             det = np.einsum("ij,ij->i", e1, p)
             ok = np.abs(det) > 1e-18
             self._rays = (v0[ok], e1[ok], e2[ok], p[ok], 1.0 / det[ok])
         v0, e1, e2, p, inv = self._rays
         back = -self.direction
-        for o in np.atleast_2d(points):
-            t_vec = o - v0
-            u = np.einsum("ij,ij->i", t_vec, p) * inv
-            q = np.cross(t_vec, e1)
-            v = (q @ back) * inv
-            t = np.einsum("ij,ij->i", e2, q) * inv
-            if np.any((u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t <= self.length)):
-                return True
-        return False
+        t_vec = np.atleast_2d(points)[:, None, :] - v0[None, :, :]  # (points, triangles, 3)
+        u = np.sum(t_vec * p, axis=-1) * inv
+        q = _cross(t_vec, e1[None, :, :])
+        v = (q @ back) * inv
+        t = np.sum(e2 * q, axis=-1) * inv
+        return bool(np.any((u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t <= self.length)))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """np.cross without its axis bookkeeping (it dominates for small arrays)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance: float,

@@ -94,6 +94,7 @@ class PrecedenceGraph(_Model):
     feasible_sequences: int | float = Field(description="number of task orders consistent with the edges")
     feasible_sequences_exact: bool
     feasible_sequences_method: str
+    feasible_sequences_rel_stderr: float | None = Field(default=None, description="of an estimate")
     collision_queries: int = Field(description="narrow-phase python-fcl queries run")
     candidate_pairs: int = Field(description="(moving part, obstacle) pairs left by the AABB broad phase")
     all_pairs: int = Field(description="(moving part, obstacle) pairs without a broad phase")
@@ -183,13 +184,14 @@ def precedence_graph(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]
     edges, conflicts = _merge_user(pkg, edges)
     _check_acyclic(pkg, edges)
     index = {t.name: i for i, t in enumerate(pkg.tasks)}
-    count, exact, method = count_linear_extensions(
-        len(pkg.tasks), [(index[e.before], index[e.after]) for e in edges], exact_limit=exact_limit)
+    counted = count_linear_extensions(len(pkg.tasks), [(index[e.before], index[e.after]) for e in edges],
+                                      exact_limit=exact_limit)
     warnings += [c.detail for c in conflicts]
     report(1.0, "precedence graph done")
     return PrecedenceGraph(
         assembly=pkg.name, nodes=nodes, edges=edges, conflicts=conflicts, untasked_parts=untasked,
-        feasible_sequences=count, feasible_sequences_exact=exact, feasible_sequences_method=method,
+        feasible_sequences=counted.count, feasible_sequences_exact=counted.exact,
+        feasible_sequences_method=counted.method, feasible_sequences_rel_stderr=counted.rel_stderr,
         collision_queries=scene.queries - start_queries, candidate_pairs=counts["candidates"],
         all_pairs=counts["all"], sweep_tolerance=tol, warnings=warnings)
 

@@ -58,12 +58,30 @@ def test_generated_stack_30_equals_ground_truth():
     g = precedence_graph(pkg, meshes)
     assert g.pairs() == truth
     assert truth == stack_ground_truth(30) and len(truth) > 100
-    assert not g.feasible_sequences_exact and g.feasible_sequences > 1
+    # 29 tasks, but a narrow graph: counted exactly over its order ideals, and equal to a count by levels.
+    assert g.feasible_sequences_exact and "ideals" in g.feasible_sequences_method
+    assert g.feasible_sequences == _count_by_brute_recursion(pkg, truth)
     # The broad phase only skips pairs that cannot meet: same graph, fewer narrow-phase pairs.
     naive = precedence_graph(pkg, meshes, broad_phase=False)
     assert naive.pairs() == truth
     assert g.candidate_pairs < naive.candidate_pairs == naive.all_pairs == 29 * 29
     assert g.collision_queries < naive.collision_queries
+
+
+def _count_by_brute_recursion(pkg, truth):
+    """Orders counted by plain memoised recursion on the set of remaining tasks (an independent check)."""
+    import functools
+
+    names = [t.name for t in pkg.tasks]
+    preds = {n: {a for a, b in truth if b == n} for n in names}
+
+    @functools.lru_cache(maxsize=None)
+    def ways(done: frozenset) -> int:
+        if len(done) == len(names):
+            return 1
+        return sum(ways(done | {n}) for n in names if n not in done and preds[n] <= done)
+
+    return ways(frozenset())
 
 
 def test_generated_stack_small_has_exact_count_matching_brute_force():
@@ -177,22 +195,25 @@ def test_exact_count_matches_brute_force_on_random_dags(seed):
     rng = np.random.default_rng(seed)
     n = 7
     edges = [(a, b) for a in range(n) for b in range(a + 1, n) if rng.random() < 0.3]
-    count, exact, _ = count_linear_extensions(n, edges)
     brute = sum(1 for p in itertools.permutations(range(n)) if all(p.index(a) < p.index(b) for a, b in edges))
-    assert exact and count == brute
+    by_subsets = count_linear_extensions(n, edges)
+    by_ideals = count_linear_extensions(n, edges, exact_limit=0)
+    assert by_subsets.exact and by_subsets.count == brute and "subsets" in by_subsets.method
+    assert by_ideals.exact and by_ideals.count == brute and "ideals" in by_ideals.method
 
 
-def test_estimated_count_is_close_to_exact_above_the_limit():
+def test_estimated_count_is_close_to_exact_when_the_exact_count_is_too_wide():
     rng = np.random.default_rng(3)
     n = 13
     edges = [(a, b) for a in range(n) for b in range(a + 1, n) if rng.random() < 0.25]
-    exact, is_exact, _ = count_linear_extensions(n, edges, exact_limit=13)
-    estimate, est_exact, method = count_linear_extensions(n, edges, exact_limit=12, samples=2000)
-    assert is_exact and not est_exact and "estimated" in method
-    assert abs(estimate - exact) / exact < 0.25
+    exact = count_linear_extensions(n, edges, exact_limit=13)
+    est = count_linear_extensions(n, edges, exact_limit=12, ideal_budget=5, samples=2000)
+    assert exact.exact and not est.exact and "estimated" in est.method
+    assert est.rel_stderr is not None and 0 < est.rel_stderr < 0.1
+    assert abs(est.count - exact.count) / exact.count < max(4 * est.rel_stderr, 0.05)
     # An antichain: every random path sees n, n-1, ..., 1 choices, so the estimate is exactly n!.
-    free, _, _ = count_linear_extensions(n, [], exact_limit=12)
-    assert free == pytest.approx(6227020800.0)
+    free = count_linear_extensions(n, [], exact_limit=12, ideal_budget=5)
+    assert not free.exact and free.count == pytest.approx(6227020800.0) and free.rel_stderr == pytest.approx(0.0)
 
 
 def _rotated(pkg, R):
