@@ -12,6 +12,7 @@
 """
 from __future__ import annotations
 
+import asyncio
 import io
 import statistics
 import tempfile
@@ -20,6 +21,8 @@ import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+import httpx
 
 from assembly_service.planning import generated_stack, load_package_dir, make_plan, precedence_graph
 
@@ -38,25 +41,32 @@ def _zip_dir(folder: Path) -> bytes:
     return buf.getvalue()
 
 
-def _service_round(client: Any, body: bytes) -> float:
+async def _service_round(client: Any, body: bytes) -> float:
     """Upload, precedence graph, plan; returns the elapsed ms. Fails loudly on any non-2xx answer."""
     t0 = time.perf_counter()
-    r = client.post("/v1/assemblies", content=body, headers={"content-type": "application/zip"})
+    r = await client.post("/v1/assemblies", content=body, headers={"content-type": "application/zip"})
     if r.status_code not in (200, 201):
         raise RuntimeError(f"upload answered {r.status_code}: {r.text[:500]}")
     assembly = r.json()["id"]
-    r = client.get(f"/v1/assemblies/{assembly}/precedence-graph")
+    r = await client.get(f"/v1/assemblies/{assembly}/precedence-graph")
     if r.status_code != 200:
         raise RuntimeError(f"precedence-graph answered {r.status_code}: {r.text[:500]}")
-    r = client.post(f"/v1/assemblies/{assembly}/plans", json={})
+    r = await client.post(f"/v1/assemblies/{assembly}/plans", json={})
     if r.status_code != 201:
         raise RuntimeError(f"plans answered {r.status_code}: {r.text[:500]}")
     return (time.perf_counter() - t0) * 1e3
 
 
-def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
-    from fastapi.testclient import TestClient  # noqa: PLC0415
+async def _service_runs(app: Any, body: bytes, warm_runs: int) -> tuple[float, list[float]]:
+    """One cold round on a fresh app, then `warm_runs` rounds of the same requests, over the ASGI interface."""
+    transport = httpx.ASGITransport(app=app)
+    async with httpx.AsyncClient(transport=transport, base_url="http://127.0.0.1") as client:
+        cold = await _service_round(client, body)
+        warm = [await _service_round(client, body) for _ in range(warm_runs)]
+    return cold, warm
 
+
+def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
     from assembly_service.app import create_app  # noqa: PLC0415
     from assembly_service.settings import Settings  # noqa: PLC0415
 
@@ -76,14 +86,13 @@ def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
             app = create_app(Settings(data_dir=Path(tmp)))
             start.append((time.perf_counter() - t0) * 1e3)
             try:
-                with TestClient(app, base_url="http://127.0.0.1") as client:
-                    cold.append(_service_round(client, body))
-                    log(f"compressor cold run {i + 1}: {cold[-1]:.1f} ms (app start {start[-1]:.0f} ms, not counted)")
-                    if i == 0:
-                        warm = [_service_round(client, body) for _ in range(WARM_RUNS)]
-                        log(f"compressor warm: median {statistics.median(warm):.1f} ms over {WARM_RUNS}")
+                c, w = asyncio.run(_service_runs(app, body, WARM_RUNS if i == 0 else 0))
             finally:
                 app.state.services.close()
+        cold.append(c)
+        warm += w
+        log(f"compressor cold run {i + 1}: {c:.1f} ms (app start {start[-1]:.0f} ms, not counted)")
+    log(f"compressor warm: median {statistics.median(warm):.1f} ms over {len(warm)}")
     return {"compressor_cold_ms": round(statistics.median(cold), 2),
             "compressor_warm_ms": round(statistics.median(warm), 2),
             "compressor_direct_ms": round(statistics.median(direct), 2),
