@@ -66,27 +66,28 @@ async def _service_runs(app: Any, body: bytes, warm_runs: int) -> tuple[float, l
     return cold, warm
 
 
-def compressor_figures(log: Callable[[str], None]) -> dict[str, Any]:
+def compressor_figures(log: Callable[[str], None], *, cold_runs: int = COLD_RUNS,
+                       warm_runs: int = WARM_RUNS) -> dict[str, Any]:
     from assembly_service.app import create_app  # noqa: PLC0415
     from assembly_service.settings import Settings  # noqa: PLC0415
 
     body = _zip_dir(COMPRESSOR)
     direct = []
-    for _ in range(WARM_RUNS):
+    for _ in range(warm_runs):
         t0 = time.perf_counter()
         pkg, meshes = load_package_dir(COMPRESSOR)
         make_plan(pkg, meshes, precedence_graph(pkg, meshes))
         direct.append((time.perf_counter() - t0) * 1e3)
     log(f"compressor in-process load+precedence+plan: median {statistics.median(direct):.1f} ms")
     cold, warm, start = [], [], []
-    for i in range(COLD_RUNS):
+    for i in range(cold_runs):
         _clear_planner_caches()
         with tempfile.TemporaryDirectory(prefix="arbench-bench-") as tmp:
             t0 = time.perf_counter()
             app = create_app(Settings(data_dir=Path(tmp)))
             start.append((time.perf_counter() - t0) * 1e3)
             try:
-                c, w = asyncio.run(_service_runs(app, body, WARM_RUNS if i == 0 else 0))
+                c, w = asyncio.run(_service_runs(app, body, warm_runs if i == 0 else 0))
             finally:
                 app.state.services.close()
         cold.append(c)
