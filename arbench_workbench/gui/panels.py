@@ -123,7 +123,11 @@ class FrameOffsetPanel:
         FreeCADGui.Control.closeDialog()
 
     def getStandardButtons(self):
-        return int(QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel)
+        buttons = QtWidgets.QDialogButtonBox.Ok | QtWidgets.QDialogButtonBox.Cancel
+        try:
+            return int(buttons)
+        except TypeError:  # PySide6 flags are Python enums
+            return buttons.value
 
 
 def run_dialog(dialog) -> int:

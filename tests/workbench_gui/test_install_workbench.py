@@ -79,3 +79,14 @@ def test_headless_freecad_finds_the_linked_workbench_and_its_core(freecadcmd, tm
                          timeout=120).stdout
     assert "PKG={}".format(target) in out, out
     assert "CORE=True" in out, out
+
+
+@pytest.mark.freecad
+def test_package_xml_is_valid_addon_metadata(freecad):
+    meta = freecad.Metadata(str(iw.WORKBENCH_SOURCE / "package.xml"))
+    assert meta.Name == "ARBench"
+    assert meta.FreeCADMin == "0.20.0"
+    (workbench,) = meta.Content["workbench"]
+    assert (workbench.Classname, workbench.Subdirectory) == ("ARBenchWorkbench", "./")
+    assert (iw.WORKBENCH_SOURCE / meta.Icon).is_file()
+    assert (iw.WORKBENCH_SOURCE / workbench.Icon).is_file()
