@@ -3,6 +3,8 @@
 A new assembly is written in one transaction; mesh files go to the store just before it commits.
 If anything fails, the transaction rolls back and every mesh file this upload created that no
 committed row refers to is removed again, so a failed upload leaves no row and no file.
+Writes and deletes hold one in-process lock, so two requests of this process never race over the
+same mesh file (several processes on one data directory are not coordinated).
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from sqlalchemy.orm import Session
 
 from assembly_service.app.services import Services
 from assembly_service.db.models import AssemblyMeshRow, AssemblyRow, MeshRow
-from assembly_service.package.loader import PackageFiles, content_digest, load_package, parse_document
+from assembly_service.package.loader import LoadedPackage, PackageFiles, content_digest, load_package, parse_document
 
 
 def find_by_content(session: Session, content_sha256: str) -> AssemblyRow | None:
@@ -29,6 +31,15 @@ def store_upload(services: Services, files: PackageFiles) -> tuple[AssemblyRow, 
         if existing is not None:
             return existing, False
     loaded = load_package(files, services.limits)  # raises PackageError before anything is written
+    with services.write_lock:
+        return _insert(services, loaded)
+
+
+def _insert(services: Services, loaded: LoadedPackage) -> tuple[AssemblyRow, bool]:
+    with services.db.session() as s:
+        existing = find_by_content(s, loaded.content_sha256)  # stored while this upload was validated
+        if existing is not None:
+            return existing, False
     created_files: list[str] = []
     try:
         with services.db.transaction() as s:
@@ -47,7 +58,7 @@ def store_upload(services: Services, files: PackageFiles) -> tuple[AssemblyRow, 
                 services.store.put(mesh.data)
     except BaseException as exc:
         _remove_unreferenced(services, created_files)
-        if isinstance(exc, IntegrityError):  # the same content committed concurrently: answer with that one
+        if isinstance(exc, IntegrityError):  # committed meanwhile by another process: answer with that one
             with services.db.session() as s:
                 existing = find_by_content(s, loaded.content_sha256)
                 if existing is not None:
@@ -70,6 +81,11 @@ def _remove_unreferenced(services: Services, shas: list[str]) -> None:
 
 def delete_assembly(services: Services, session: Session, row: AssemblyRow) -> None:
     """Delete the assembly, its plans, and the meshes no other assembly uses (rows, then files)."""
+    with services.write_lock:
+        _delete(services, session, row)
+
+
+def _delete(services: Services, session: Session, row: AssemblyRow) -> None:
     shas = {m.mesh_sha256 for m in row.meshes}
     session.delete(row)
     session.flush()

@@ -52,6 +52,7 @@ class Services:
     store: MeshStore
     meshes: MeshCache
     limits: UploadLimits = field(init=False)
+    write_lock: threading.Lock = field(init=False, default_factory=threading.Lock)
 
     def __post_init__(self) -> None:
         self.limits = UploadLimits.from_settings(self.settings)

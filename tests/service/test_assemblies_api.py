@@ -155,3 +155,26 @@ def test_unknown_routes_and_methods_are_problems(client):
 def test_healthz(client, database_url):
     body = client.get("/healthz").json()
     assert body["status"] == "ok" and body["database"] == database_url.split(":")[0].split("+")[0]
+
+
+def test_concurrent_uploads_of_shared_meshes(app, stack):
+    """Identical and mesh-sharing packages uploaded at once: one assembly per content, no error, no stray file."""
+    from concurrent.futures import ThreadPoolExecutor  # noqa: PLC0415
+
+    from fastapi.testclient import TestClient  # noqa: PLC0415
+
+    packages = []
+    for i in range(6):
+        pkg = stack.copy()
+        pkg.doc["name"] = f"stack_{i % 3}"  # three contents, each uploaded twice; all share the meshes
+        packages.append(pkg)
+    with TestClient(app) as c:
+        with ThreadPoolExecutor(max_workers=6) as pool:
+            results = list(pool.map(lambda p: upload(c, p), packages))
+        assert sorted(r.status_code for r in results) == [200, 200, 200, 201, 201, 201]
+        by_name = {}
+        for r in results:
+            by_name.setdefault(r.json()["name"], set()).add(r.json()["id"])
+        assert all(len(ids) == 1 for ids in by_name.values()) and len(by_name) == 3
+        assert c.get("/v1/assemblies").json()["total"] == 3
+    assert app.state.services.store.all() == {sha256_hex(d) for d in stack.meshes.values()}
