@@ -13,6 +13,7 @@ as a fixed chain, stopping at the first failure event.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import socket
 import sys
@@ -190,7 +191,9 @@ def run_demo(out: Path, use_freecad: bool = True) -> dict[str, Any]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    result = run_demo(Path(args.out), use_freecad=not args.no_export)
+    # With --json, stdout carries only the JSON document; the human-readable report goes to stderr.
+    with contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext():
+        result = run_demo(Path(args.out), use_freecad=not args.no_export)
     if args.json:
         print(json.dumps(result, indent=2))
     failed = [r["task"] for r in result["execution"] if r.get("executed") and not r.get("ok")]
