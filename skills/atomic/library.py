@@ -4,6 +4,8 @@ Each builder only fills a declarative spec (parameters, constraints, monitors); 
 """
 from __future__ import annotations
 
+import math
+
 from skills.atomic.spec import AtomicSkillSpec, FrameRef
 from skills.world import Pose, WorldFrame
 
@@ -28,8 +30,9 @@ def grasp_goal(frame: WorldFrame, standoff: float = 0.0) -> tuple[str, Pose]:
 
 
 def above(distance: float) -> Pose:
-    """Offset for a task frame facing a hole frame (z out of the hole): `distance` above its mouth, z into it."""
-    return Pose(xyz=[0.0, 0.0, distance], wxyz=[0.0, 0.0, 1.0, 0.0])
+    """Offset for a task frame facing a seat or hole frame (z out of it): `distance` above, its z turned
+    about x to point in (the package's convention for task frames: x kept, y and z reversed)."""
+    return Pose(xyz=[0.0, 0.0, distance], wxyz=[0.0, 1.0, 0.0, 0.0])
 
 
 def _speed_limits(frame: str) -> list[dict]:
@@ -108,11 +111,16 @@ def guarded_cartesian(frame: str = "tcp", speed: float = 0.02, force_threshold: 
 
 
 def cylinder_insert(frame: str, insertion_force: float, dither_amplitude: float, depth: float,
-                    dither_frequency: float = 2.0, gains: list[float] | None = None, depth_tolerance: float = 0.002,
+                    hole_frame: str | None = None, dither_frequency: float = 2.0, gains: list[float] | None = None, depth_tolerance: float = 0.002,
                     stall_time: float = 1.5, stall_progress: float = 5e-4, safety_force: float = 150.0,
                     safety_torque: float = 15.0, timeout: float = 20.0, name: str | None = None) -> AtomicSkillSpec:
     """Force setpoint `insertion_force` along the task frame's z (paper sign: negative = pushing in),
-    zero force and torque on the other axes, dither about x and y; success at `depth`."""
+    zero force and torque on the other axes, dither about x and y; success at `depth` below the mouth
+    of `hole_frame` (z out of the hole), or, without one, `depth` advanced from the start."""
+    depth_monitor = {"event": "inserted", "outcome": "success", "type": "depth_reached", "frame": frame,
+                     "threshold": "$success_depth"}
+    if hole_frame is not None:
+        depth_monitor["goal"] = {"frame": hole_frame}
     return AtomicSkillSpec(
         name=name or "cylinder_insert", skill="cylinder_insert", inputs=["wrench", "time", "joint_position"],
         parameters={"insertion_force": insertion_force, "dither_amplitude": dither_amplitude,
@@ -124,7 +132,7 @@ def cylinder_insert(frame: str, insertion_force: float, dither_amplitude: float,
                       "admittance": {"gains": "$gains", "setpoint": [0.0, 0.0, "$insertion_force", 0.0, 0.0, 0.0],
                                      "dither": {"amplitude": "$dither_amplitude", "frequency": "$dither_frequency"}}}],
         monitors=[
-            {"event": "inserted", "outcome": "success", "type": "depth_reached", "frame": frame, "threshold": "$success_depth"},
+            depth_monitor,
             {"event": "safety_wrench", "outcome": "failure", "type": "wrench_above", "frame": frame,
              "threshold": "$safety_force", "torque_threshold": "$safety_torque"},
             {"event": "stalled", "outcome": "failure", "type": "stalled", "frame": frame, "threshold": "$stall_progress",
@@ -153,3 +161,57 @@ def open_gripper(**kw) -> AtomicSkillSpec:
 
 def close_gripper(**kw) -> AtomicSkillSpec:
     return gripper(True, **kw)
+
+
+def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: float, turn_rate: float = 2.0,
+                 axial_force: float = -10.0, reverse_turns: float = 1.5, final_torque: float = 3.0,
+                 cross_thread_torque: float = 0.5, depth_tolerance: float = 5e-4, gains: list[float] | None = None,
+                 safety_force: float = 100.0, safety_torque: float = 10.0, timeout: float = 30.0,
+                 name: str | None = None) -> AtomicSkillSpec:
+    """Find the thread start by a reverse turn (the engagement drop of about a pitch), then turn in at
+    `turn_rate` rad/s with the axial velocity following the pitch and a light axial force. Success at the
+    engagement length below the mouth of `hole_frame` or at `final_torque`; cross-thread if |τ_z|
+    passes `cross_thread_torque` before that depth."""
+    hole = {"frame": hole_frame}
+    k = list(gains or FORCE_GAINS)
+    k[5] = 0.0  # the turn about the screw axis is commanded, not complied
+    advance = turn_rate * pitch / (2 * math.pi)
+    admit = lambda ff: {"gains": "$gains", "setpoint": [0.0, 0.0, "$axial_force", 0.0, 0.0, 0.0],  # noqa: E731
+                        "feedforward": ff}
+    twist = {"type": "task_twist", "frame": frame}
+    return AtomicSkillSpec(
+        name=name or "screw_insert", skill="screw_insert", inputs=["wrench", "time", "joint_position"],
+        parameters={"gains": k, "axial_force": axial_force, "reverse_rate": -turn_rate, "turn_rate": turn_rate,
+                    "advance": advance, "drop": 0.3 * pitch, "seated_force": 0.5 * abs(axial_force), "success_depth": engagement_length - depth_tolerance,
+                    "final_torque": final_torque, "cross_thread_torque": cross_thread_torque,
+                    "safety_force": safety_force, "safety_torque": safety_torque,
+                    "find_time": reverse_turns * 2 * math.pi / turn_rate, "timeout": timeout},
+        phases=[
+            {"name": "find_thread_start",
+             "constraints": [{"name": "reverse_turn", "kind": "velocity_equality", "output": twist,
+                              "admittance": admit([0.0, 0.0, 0.0, 0.0, 0.0, "$reverse_rate"])}],
+             "monitors": [{"event": "next", "outcome": "success", "type": "drop_detected", "frame": frame,
+                           "threshold": "$drop", "duration": 0.5},
+                          {"event": "thread_start_not_found", "outcome": "failure", "type": "timeout",
+                           "duration": "$find_time"}]},
+            {"name": "seat_on_thread",  # let the drop finish before turning in (else the start is missed)
+             "constraints": [{"name": "settle", "kind": "velocity_equality", "output": twist,
+                              "admittance": admit([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])}],
+             "monitors": [{"event": "next", "outcome": "success", "type": "force_above", "frame": frame,
+                           "threshold": "$seated_force"}]},
+            {"name": "turn_in",
+             "constraints": [{"name": "turn", "kind": "velocity_equality", "output": twist,
+                              "admittance": admit([0.0, 0.0, "$advance", 0.0, 0.0, "$turn_rate"])}],
+             "monitors": [{"event": "engaged", "outcome": "success", "type": "depth_reached", "frame": frame,
+                           "goal": hole, "threshold": "$success_depth"},
+                          {"event": "cross_thread", "outcome": "failure", "type": "torque_above_before_depth",
+                           "frame": frame, "goal": hole, "threshold": "$cross_thread_torque",
+                           "depth": "$success_depth"},
+                          {"event": "torque_reached", "outcome": "success", "type": "torque_above", "frame": frame,
+                           "threshold": "$final_torque"}]},
+        ],
+        monitors=[{"event": "safety_wrench", "outcome": "failure", "type": "wrench_above", "frame": frame,
+                   "threshold": "$safety_force", "torque_threshold": "$safety_torque"},
+                  {"event": "timeout", "outcome": "failure", "type": "timeout", "duration": "$timeout"}],
+        outputs=["t", "q", "wrench", "twist", "depth"], max_duration=timeout + 1.0,
+    )

@@ -6,6 +6,7 @@ The hot loop touches only preallocated arrays; the spec is validated and resolve
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 from typing import Callable, Literal
 
@@ -66,12 +67,19 @@ class _Ctx:
 
 
 class SkillRunner:
-    """Compiles and runs atomic skills on one simulator. The controller has its own Pinocchio data."""
+    """Compiles and runs atomic skills on one simulator.
 
-    def __init__(self, sim: Simulator, robot: RobotModel, solver: Literal["qp", "nullspace"] = "qp") -> None:
+    The controller shares the simulator's RobotModel (FACTS: one model for both, as clearances are
+    0.1 mm); the kinematics the simulator computed at the new q are reused, not recomputed."""
+
+    def __init__(self, sim: Simulator, robot: RobotModel, solver: Literal["qp", "nullspace"] = "qp",
+                 qp_backend: str = "daqp") -> None:
         self.sim = sim
-        self.robot = RobotModel(robot.model)
+        if robot.model != sim.robot.model:
+            raise SkillError("the controller and the simulator must use the same robot model")
+        self.robot = sim.robot
         self.solver = solver
+        self.qp_backend = qp_backend
         self.T_bw = np.linalg.inv(sim.T_wb)
         self.grasp_frame: str | None = None  # the grasp the robot believes it executed
 
@@ -153,7 +161,8 @@ class CompiledSkill:
         _, cspecs, mspecs = self.phase_defs[self.phase]
         self.admittance = []
         tasks = [self._constraint(c) for c in cspecs]
-        self.clik = Clik(self.robot, tasks, list(self.frames.values()), solver=self.runner.solver)
+        self.clik = Clik(self.robot, tasks, list(self.frames.values()), solver=self.runner.solver,
+                         qp_backend=self.runner.qp_backend)
         self.monitors = [(m, self._monitor(m)) for m in mspecs]
         self.phase_start = self.ctx.t
 
@@ -222,6 +231,14 @@ class CompiledSkill:
             d = frame.T[:3, 3] - start[:3, 3]
             return float(d @ start[:3, 2])
 
+        if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth"):
+            G = self.runner.goal_matrix(m.goal, frame)  # a hole frame, z out of the hole
+
+            def depth() -> float:  # below the goal's origin, along −z_goal
+                return float((G[:3, 3] - frame.T[:3, 3]) @ G[:3, 2])
+        else:
+            depth = advance
+
         if m.type == "pose_reached":
             goal = self.runner.goal_matrix(m.goal, frame)
             ang_tol = float(m.angle_tolerance or 0.01)
@@ -247,7 +264,7 @@ class CompiledSkill:
         if m.type == "travel_above":
             return lambda: float(np.linalg.norm(frame.T[:3, 3] - start[:3, 3])) > thr
         if m.type == "depth_reached":
-            return lambda: advance() >= thr
+            return lambda: depth() >= thr
         if m.type == "stalled":
             window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
             hist = np.zeros(window)
@@ -266,8 +283,8 @@ class CompiledSkill:
             w = ctx.w_task
             return lambda: armed() and abs(w[5]) > thr
         if m.type == "torque_above_before_depth":
-            w, depth = ctx.w_task, float(m.depth)
-            return lambda: armed() and abs(w[5]) > thr and advance() < depth
+            w, expected = ctx.w_task, float(m.depth)
+            return lambda: armed() and abs(w[5]) > thr and depth() < expected
         if m.type == "drop_detected":
             window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
             hist = np.zeros(window)
@@ -294,7 +311,10 @@ class CompiledSkill:
         raise SkillError(f"monitor '{m.event}': unknown type {m.type}")  # pragma: no cover - Literal-checked
 
     # -- loop ------------------------------------------------------------------------------------
-    def run(self, stop_on_event: bool = True, duration: float | None = None) -> SkillResult:
+    def run(self, stop_on_event: bool = True, duration: float | None = None,
+            step_ns: np.ndarray | None = None, clock=time.perf_counter_ns) -> SkillResult:
+        """Loop until an event (or `duration`); `step_ns`, if given, receives each step's time in ns
+        by `clock` (wall time by default; time.thread_time_ns gives CPU time)."""
         sim, robot, ctx, spec = self.sim, self.robot, self.ctx, self.spec
         dt = sim.cfg.dt
         T_max = float(spec.max_duration) if duration is None else duration
@@ -310,6 +330,7 @@ class CompiledSkill:
         depth_axis = self.task_frame.T[:3, 2].copy() if self.task_frame is not None else None
         n = 0
         for n in range(n_max + 1):
+            t_start = clock()
             ctx.t = n * dt
             self.clik.update_kinematics(sim.q)
             if self.task_frame is not None:
@@ -344,13 +365,18 @@ class CompiledSkill:
             row[1:8] = sim.q
             row[8:14] = ctx.w_task
             if self.task_frame is not None:
-                np.matmul(self.task_frame.J, qd, out=ctx.v_task)
-                R = self.task_frame.T[:3, :3]
-                row[14:17] = R.T @ ctx.v_task[:3]
-                row[17:20] = R.T @ ctx.v_task[3:]
+                if self.admittance:  # its Jacobian is the task-frame twist Jacobian already
+                    np.matmul(self.admittance[0][0].J, qd, out=row[14:20])
+                else:
+                    np.matmul(self.task_frame.J, qd, out=ctx.v_task)
+                    R = self.task_frame.T[:3, :3]
+                    row[14:17] = ctx.v_task[:3] @ R
+                    row[17:20] = ctx.v_task[3:] @ R
                 row[20:26] = self.w_des
                 row[26] = (self.task_frame.T[:3, 3] - depth_start) @ depth_axis
             sim.step(qd)
+            if step_ns is not None and n < len(step_ns):
+                step_ns[n] = clock() - t_start
         if first is not None:
             event, outcome, t_ev = first
         else:

@@ -94,7 +94,7 @@ MonitorType = Literal[
     "force_above",     # |f| of the task-frame wrench above threshold
     "wrench_above",    # |f| > threshold or |τ| > torque_threshold (safety)
     "travel_above",    # moved frame travelled further than threshold from its start
-    "depth_reached",   # moved frame advanced ≥ threshold along its start z axis
+    "depth_reached",   # moved frame ≥ threshold below `goal` (along −z_goal), or advanced along its start z
     "stalled",         # advanced less than `threshold` along z over the last `duration` s, before depth
     "torque_above",    # |τ_z| above threshold
     "torque_above_before_depth",  # |τ_z| above threshold while advanced < `depth` (cross-thread)

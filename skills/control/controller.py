@@ -28,23 +28,28 @@ class Clik:
 
     def __init__(self, robot: RobotModel, tasks: list[Task], frames: list, solver: Literal["qp", "nullspace"] = "qp",
                  limit_gain: float = 10.0, limit_margin: float = 0.02, velocity_scale: float = 0.95,
-                 c: float = 1e-3) -> None:
+                 c: float = 1e-3, qp_backend: str = "daqp") -> None:
         self.robot, self.tasks, self.frames, self.solver = robot, tasks, frames, solver
         self.limit_gain, self.margin = limit_gain, limit_margin
         self.v_max = robot.v_max * velocity_scale
         self.constraints = [t.constraint for t in tasks]
-        self.qp = QPController(robot.nq, 0, self.constraints, c=c) if solver == "qp" else None
+        self.qp = QPController(robot.nq, 0, self.constraints, c=c, backend=qp_backend) if solver == "qp" else None
         self.lo = np.zeros(robot.nq)
         self.hi = np.zeros(robot.nq)
+        self._kq = np.zeros(robot.nq)
+        self._lo0 = limit_gain * (robot.q_min + limit_margin)
+        self._hi0 = limit_gain * (robot.q_max - limit_margin)
 
     def bounds(self, q: np.ndarray) -> None:
-        np.multiply(self.limit_gain, self.robot.q_min + self.margin - q, out=self.lo)
-        np.multiply(self.limit_gain, self.robot.q_max - self.margin - q, out=self.hi)
+        kq = self._kq
+        np.multiply(q, self.limit_gain, out=kq)
+        np.subtract(self._lo0, kq, out=self.lo)
+        np.subtract(self._hi0, kq, out=self.hi)
         np.maximum(self.lo, -self.v_max, out=self.lo)
         np.minimum(self.hi, self.v_max, out=self.hi)
-        # outside the limits (only possible from an infeasible start) the band may invert: hold still
-        np.minimum(self.lo, np.maximum(self.hi, 0.0), out=self.lo)
-        np.maximum(self.hi, np.minimum(self.lo, 0.0), out=self.hi)
+        if (self.lo > self.hi).any():  # outside the margin (an infeasible start): hold still
+            np.minimum(self.lo, np.maximum(self.hi, 0.0), out=self.lo)
+            np.maximum(self.hi, np.minimum(self.lo, 0.0), out=self.hi)
 
     def step(self, q: np.ndarray) -> np.ndarray:
         """q̇ for the current q; outputs must already see robot.update(q) and the frames updated."""

@@ -6,6 +6,8 @@ its constraint's preallocated e and J after `RobotModel.update(q)`.
 """
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 import pinocchio as pin
 
@@ -33,35 +35,24 @@ def rotvec(R: np.ndarray) -> np.ndarray:
 
 
 class MovedFrame:
-    """A robot frame plus a fixed offset; `update` caches its pose and point Jacobian (6×nq)."""
+    """A robot frame plus a fixed offset; `update` caches its pose and Jacobian (6×nq, base axes).
+
+    An offset frame is attached to the Pinocchio model, so both come from Pinocchio directly."""
 
     def __init__(self, robot: RobotModel, fid: int, offset: np.ndarray | None = None) -> None:
-        self.robot, self.fid = robot, fid
+        self.robot = robot
         self.offset = np.eye(4) if offset is None else np.asarray(offset, float).copy()
-        self.identity = bool(np.allclose(self.offset, np.eye(4)))
+        if np.allclose(self.offset, np.eye(4)):
+            self.fid = fid
+        else:
+            key = hashlib.sha1(np.round(self.offset, 12).tobytes()).hexdigest()[:12]
+            self.fid = robot.attach_frame(f"moved_{fid}_{key}", fid, self.offset)
         self.T = np.eye(4)
         self.J = np.zeros((6, robot.nq))
-        self._S = np.zeros((3, 3))
-
-    def set_offset(self, offset: np.ndarray) -> None:
-        self.offset[:] = offset
-        self.identity = bool(np.allclose(self.offset, np.eye(4)))
 
     def update(self) -> None:
-        Tf = self.robot.pose(self.fid)
-        Jf = self.robot.jacobian(self.fid)
-        if self.identity:
-            self.T[:] = Tf
-            self.J[:] = Jf
-            return
-        np.matmul(Tf, self.offset, out=self.T)
-        r = self.T[:3, 3] - Tf[:3, 3]
-        S = self._S  # −[r]×, so that v_point = v_frame + ω × r = J_v − [r]× J_ω
-        S[0, 1], S[0, 2], S[1, 2] = r[2], -r[1], r[0]
-        S[1, 0], S[2, 0], S[2, 1] = -r[2], r[1], -r[0]
-        self.J[3:] = Jf[3:]
-        np.matmul(S, Jf[3:], out=self.J[:3])
-        self.J[:3] += Jf[:3]
+        self.T[:] = self.robot.pose(self.fid)
+        self.J[:] = self.robot.jacobian(self.fid)
 
 
 class FramePosition:
@@ -107,11 +98,17 @@ class FrameTwist:
 
     def __init__(self, frame: MovedFrame, axes: slice | list[int] = slice(0, 6)) -> None:
         self.frame, self.axes = frame, axes
+        self.all_axes = axes == slice(0, 6) if isinstance(axes, slice) else list(axes) == list(range(6))
+        self._full = np.zeros((6, frame.J.shape[1]))
 
     def evaluate(self, k: Constraint) -> None:
         R = self.frame.T[:3, :3]
         n = self.frame.J.shape[1]
-        full = np.empty((6, n))
+        if self.all_axes:
+            np.matmul(R.T, self.frame.J[:3], out=k.J[:3, :n])
+            np.matmul(R.T, self.frame.J[3:], out=k.J[3:, :n])
+            return
+        full = self._full
         np.matmul(R.T, self.frame.J[:3], out=full[:3])
         np.matmul(R.T, self.frame.J[3:], out=full[3:])
         k.J[:, :n] = full[self.axes]

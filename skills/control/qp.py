@@ -24,7 +24,8 @@ EQUALITY_SENSE = 5
 class QPController:
     def __init__(self, nq: int, nx: int, constraints: list[Constraint], c: float = 1e-3,
                  w_qdot: np.ndarray | float = 1.0, w_xdot: np.ndarray | float = 1.0,
-                 hard_fallback_weight: float = 1e4) -> None:
+                 hard_fallback_weight: float = 1e4, backend: str = "daqp") -> None:
+        """backend: "daqp" (default), or "casadi:<conic plugin>" (the benchmark's baseline)."""
         self.nq, self.nx, self.nz = nq, nx, nq + nx
         self.constraints = constraints
         self.c = c
@@ -80,6 +81,17 @@ class QPController:
         self.bounds_hi = self.bu[:nz]
         self.z = np.zeros(n)
         self.fell_back = False  # the last solve needed the softened fallback
+        self.backend = backend
+        self._conic = None
+        if backend.startswith("casadi:"):
+            import casadi
+
+            plugin = backend.split(":", 1)[1]
+            opts = {"printLevel": "none"} if plugin == "qpoases" else {}
+            self._conic = casadi.conic("clik", plugin, {"h": casadi.Sparsity.dense(n, n),
+                                                        "a": casadi.Sparsity.dense(m, n)}, opts)
+        elif backend != "daqp":
+            raise ValueError(f"unknown QP backend '{backend}' (daqp or casadi:<plugin>)")
 
     @staticmethod
     def _bind(k: Constraint, J: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
@@ -94,16 +106,29 @@ class QPController:
         H, f = self.H, self.f
         np.multiply(self.JE, self.wE[:, None], out=self.JEw)
         np.matmul(self.JEw.T, self.JE, out=self.JtJ)
-        H[:] = self.H0
-        H[:nz, :nz] += self.JtJ
+        if self.n == nz:
+            np.add(self.H0, self.JtJ, out=H)
+        else:
+            H[:] = self.H0
+            H[:nz, :nz] += self.JtJ
         np.matmul(self.bE, self.JEw, out=f[:nz])
-        f[:nz] *= -1.0
+        np.negative(f, out=f)
+        if self._conic is not None:
+            self.z[:] = self._solve_casadi()
+            return self.z
         x, _, flag, _ = daqp.solve(H, f, self.A, self.bu, self.bl, self.sense)
         self.fell_back = flag not in DAQP_OPTIMAL
         if self.fell_back:
             x = self._soft_fallback()
         self.z[:] = x
         return self.z
+
+    def _solve_casadi(self) -> np.ndarray:
+        n = self.n
+        sol = self._conic(h=self.H, g=self.f, a=self.A, lbx=self.bl[:n], ubx=self.bu[:n],
+                          lba=self.bl[n:], uba=self.bu[n:])
+        self.fell_back = False
+        return np.asarray(sol["x"]).reshape(-1)
 
     def _soft_fallback(self) -> np.ndarray:
         """Hard rows infeasible: penalise them instead; the q̇ bounds stay hard (always feasible)."""

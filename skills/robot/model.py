@@ -37,7 +37,7 @@ class RobotModel:
         self.tcp = self.frame_id(U.TCP_FRAME)
         self.flange = self.frame_id(U.FLANGE_FRAME)
         self.ft_sensor = self.frame_id(U.FT_SENSOR_FRAME)
-        self._J = np.zeros((6, self.nq))
+        self._q = np.full(self.nq, np.nan)  # q of the last update (its results are reused at the same q)
 
     @property
     def nq(self) -> int:
@@ -48,22 +48,41 @@ class RobotModel:
             raise KeyError(f"robot has no frame '{name}'")
         return self.model.getFrameId(name)
 
+    def attach_frame(self, name: str, parent: int, offset: np.ndarray) -> int:
+        """A frame fixed to frame `parent` at `offset` (4x4), e.g. a held part's task frame on the TCP.
+
+        Re-attaching a name moves it. Pinocchio then gives its pose and Jacobian directly."""
+        parent_frame = self.model.frames[parent]
+        placement = parent_frame.placement * pin.SE3(np.asarray(offset, dtype=float))
+        if self.model.existFrame(name):
+            fid = self.model.getFrameId(name)
+            self.model.frames[fid].placement = placement
+            return fid
+        fid = self.model.addFrame(pin.Frame(name, parent_frame.parentJoint, parent, placement, pin.FrameType.OP_FRAME))
+        self.data = self.model.createData()
+        self._q[:] = np.nan
+        return fid
+
     def update(self, q: np.ndarray) -> None:
-        """Forward kinematics and joint Jacobians at q (in place)."""
+        """Forward kinematics and joint Jacobians at q, in place; a no-op at the q of the last update,
+        so the simulator and the controller sharing one model compute them once per step."""
+        if np.array_equal(q, self._q):
+            return
         pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
+        self._q[:] = q
 
     def pose(self, fid: int) -> np.ndarray:
-        """4x4 base-relative pose of a frame after `update`."""
-        return self.data.oMf[fid].homogeneous
+        """4x4 base-relative pose of a frame after `update` (a fresh array)."""
+        return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
 
     def jacobian(self, fid: int) -> np.ndarray:
         """6xN Jacobian [v of frame origin; ω] in base axes, after `update`."""
         return pin.getFrameJacobian(self.model, self.data, fid, LWA)
 
     def fk(self, q: np.ndarray, fid: int | None = None) -> np.ndarray:
-        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
-        return self.data.oMf[self.tcp if fid is None else fid].homogeneous.copy()
+        """Pose of a frame (default the TCP) at q, standalone."""
+        self.update(np.asarray(q, dtype=float))
+        return self.pose(self.tcp if fid is None else fid)
 
 
 def load_robot(path: Path = URDF_PATH) -> RobotModel:

@@ -158,3 +158,49 @@ def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tu
     sensor = FTSensor(bias=sensor_bias, noise_std=sensor_noise, seed=config.seed)
     sim = Simulator(robot, cell.world, cell.home_q if q0 is None else q0, config, contact=contact, sensor=sensor)
     return CellSim(cell, robot, contact, sim, SkillRunner(sim, robot, solver=solver))
+
+
+# --- a screw cell (the compressor has no screw task): a coarse cap screw and a threaded block ------
+# The iiwa's last joint turns less than one revolution (±175°) and the gripper does not re-grasp, so
+# the thread is a coarse one (6 mm lead) engaged over 0.7 turn, like a cap or a two-start plug.
+CAP = {"diameter": 0.03, "pitch": 0.006, "engagement": 0.0042, "shank": 0.02, "head_d": 0.04, "head_h": 0.01}
+
+
+def screw_cell(mesh_dir: Path, thread_start: float = 0.0, cross_thread_tolerance: float = math.radians(3.0),
+               cross_thread_stiffness_ratio: float = 30.0) -> Cell:
+    """A block with a coarse threaded hole and a cap screw on the shelf, with the contact model's ScrewThread."""
+    import trimesh
+
+    from skills.contact import ScrewThread
+
+    mesh_dir = Path(mesh_dir)
+    mesh_dir.mkdir(parents=True, exist_ok=True)
+    d, top = CAP["diameter"], 0.03
+    if not (mesh_dir / "block.stl").exists():
+        block = trimesh.creation.box(extents=[0.06, 0.06, top])
+        block.apply_translation([0, 0, top / 2])
+        hole = trimesh.creation.cylinder(radius=d / 2, height=0.05, sections=64)
+        hole.apply_translation([0, 0, top])
+        trimesh.boolean.difference([block, hole], engine="manifold").export(mesh_dir / "block.stl")
+        shank = trimesh.creation.cylinder(radius=d / 2, height=CAP["shank"], sections=48)
+        shank.apply_translation([0, 0, CAP["shank"] / 2])
+        head = trimesh.creation.cylinder(radius=CAP["head_d"] / 2, height=CAP["head_h"], sections=6)
+        head.apply_translation([0, 0, CAP["shank"] + CAP["head_h"] / 2 - 1e-4])
+        trimesh.boolean.union([shank, head], engine="manifold").export(mesh_dir / "bolt.stl")
+    at = lambda xyz: FramedPose(xyz=list(xyz), wxyz=IDENTITY, relative_to="world")  # noqa: E731
+    head_top = CAP["shank"] + CAP["head_h"]
+    world = WorldModel(mesh_root=str(mesh_dir), robot_base=FramedPose(xyz=list(ROBOT_BASE_XYZ), wxyz=IDENTITY,
+                                                                      relative_to="world"), parts=[
+        WorldPart(name="block", mesh="block.stl", pose=at((0.05, 0.0, 0.0)), fixed=True, material="steel",
+                  frames=[WorldFrame(name="block_hole", pose=Pose(xyz=[0, 0, top], wxyz=IDENTITY))]),
+        WorldPart(name="bolt", mesh="bolt.stl", pose=at((0.05, -0.22, SHELF_HEIGHT)), material="steel", mass=0.05,
+                  frames=[WorldFrame(name="bolt_grasp", role="grasp", pose=Pose(xyz=[0, 0, head_top], wxyz=IDENTITY),
+                                     approach=[0.0, 0.0, -1.0]),
+                          WorldFrame(name="bolt_tip", role="task", pose=Pose(xyz=[0, 0, 0], wxyz=[0.0, 1.0, 0.0, 0.0]))]),
+    ])
+    cell = Cell(world=world, home_q=np.array(HOME_Q), inserts={}, places={})
+    cell.pairs = [ScrewThread("bolt", "bolt_tip", "block", "block_hole", nominal_diameter=d, pitch=CAP["pitch"],
+                              engagement_length=CAP["engagement"], thread_start=thread_start,
+                              head_radius=CAP["head_d"] / 2, cross_thread_tolerance=cross_thread_tolerance,
+                              cross_thread_stiffness_ratio=cross_thread_stiffness_ratio)]
+    return cell

@@ -17,6 +17,13 @@ from skills.robot.model import RobotModel
 from skills.world import WorldModel
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3-vector cross product (np.cross costs ~10 µs per call; this ~1 µs)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 class SimConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -103,6 +110,8 @@ class Simulator:
         self.T_world_sensor = np.eye(4)
         self._J = np.zeros((6, self.robot.nq))
         self._twist = np.zeros(6)
+        self._tw = np.zeros(6)
+        self._vw = np.zeros((3, 2))
         self.last_contact: Any = None
         self._kinematics()
 
@@ -203,12 +212,11 @@ class Simulator:
         else:
             r = self.robot
             T_h = self.part_pose[self.held]
-            J = r.jacobian(r.tcp)
-            np.matmul(J, self.qd, out=self._twist)
-            v = self.R_wb @ self._twist[:3]
-            w = self.R_wb @ self._twist[3:]
-            tw = np.empty(6)
-            tw[:3] = v + np.cross(w, T_h[:3, 3] - self.T_world_tcp[:3, 3])
+            np.matmul(r.jacobian(r.tcp), self.qd, out=self._twist)
+            tw = self._tw
+            np.matmul(self.R_wb, self._twist.reshape(2, 3).T, out=self._vw)  # columns: v, ω in world axes
+            w = self._vw[:, 1]
+            tw[:3] = self._vw[:, 0] + _cross(w, T_h[:3, 3] - self.T_world_tcp[:3, 3])
             tw[3:] = w
             res = self.contact.step(T_h, tw, dt)
             self.last_contact = res
@@ -221,10 +229,10 @@ class Simulator:
         f = self.wrench_world[:3]
         tau = self.wrench_world[3:]
         if self.held is not None:
-            tau = tau + np.cross(self.part_pose[self.held][:3, 3] - Ts[:3, 3], f)
+            tau = tau + _cross(self.part_pose[self.held][:3, 3] - Ts[:3, 3], f)
         R = Ts[:3, :3]
-        self.wrench_sensor[:3] = R.T @ f
-        self.wrench_sensor[3:] = R.T @ tau
+        np.matmul(f, R, out=self.wrench_sensor[:3])  # Rᵀ f
+        np.matmul(tau, R, out=self.wrench_sensor[3:])
         self.ft[:] = self.wrench_sensor if self.sensor is None else self.sensor.measure(self.wrench_sensor)
 
     def violations(self) -> list[SimEvent]:

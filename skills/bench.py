@@ -1,0 +1,116 @@
+"""`arbench bench control`: one cylinder_insert control step on the iiwa, beside a casadi.conic baseline.
+
+A step is everything the 1 kHz loop does: kinematics, the F/T input, the admittance targets, the
+monitors, the QP, and the simulator (integration, held part, the contact query, the sensor).
+The baseline runs the same loop in the same process with the same QP solved through casadi.conic
+(qpOASES). The big rotor is grasped, brought to its bore and inserted, then held at the bottom.
+"""
+from __future__ import annotations
+
+import os
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+from skills.atomic import library as L
+from skills.atomic.sequence import grasp_specs, insert_specs, run_chain
+from skills.sim.cell import TABLE_II, compressor_cell, make_cell_sim
+
+PART = "big_rotor"
+STEPS = 4000
+BASELINE = "casadi:qpoases"
+
+
+class _TimedContact:
+    """Wraps the contact model to time its queries (the rest of the step is ours)."""
+
+    def __init__(self, model) -> None:
+        self.model, self.ns = model, []
+
+    def set_held(self, part):
+        self.model.set_held(part)
+
+    def step(self, T, twist, dt):
+        t0 = time.perf_counter_ns()
+        res = self.model.step(T, twist, dt)
+        self.ns.append(time.perf_counter_ns() - t0)
+        return res
+
+    def __getattr__(self, name):
+        return getattr(self.model, name)
+
+
+def _at_the_bore(cell, qp_backend: str):
+    cs = make_cell_sim(cell)
+    cs.runner.qp_backend = "daqp"
+    task = cell.insert_for(PART)
+    tab = TABLE_II[PART]
+    chain = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame)
+                      + insert_specs(task.task_frame, task.hole_frame, task.depth, tab["insertion_force"],
+                                     tab["dither_amplitude"])[:2])
+    if not chain[-1].ok:
+        raise RuntimeError(f"benchmark set-up failed at {chain[-1].skill}: {chain[-1].event}")
+    cs.runner.qp_backend = qp_backend
+    spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.depth)
+    return cs, spec
+
+
+def _stats(ns: np.ndarray) -> dict[str, float]:
+    us = ns / 1e3
+    return {"median": round(float(np.median(us)), 2), "p99": round(float(np.percentile(us, 99)), 2)}
+
+
+def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns) -> tuple[dict, dict, float]:
+    cs, spec = _at_the_bore(cell, qp_backend)
+    timed = _TimedContact(cs.sim.contact)
+    cs.sim.contact = timed
+    ns = np.zeros(steps, dtype=np.int64)
+    res = cs.runner.compile(spec).run(stop_on_event=False, duration=(steps - 1) * cs.sim.cfg.dt, step_ns=ns,
+                                      clock=clock)
+    if res.event != "max_duration" and not res.ok:
+        raise RuntimeError(f"benchmark insertion failed: {res.event}")
+    return _stats(ns), _stats(np.array(timed.ns, dtype=np.int64)), res.t
+
+
+def _realtime_factor(cell, seconds: float = 10.0) -> tuple[float, float, str]:
+    """Simulated seconds per wall second, and per CPU second of this thread (immune to other load)."""
+    cs, spec = _at_the_bore(cell, "daqp")
+    compiled = cs.runner.compile(spec)
+    t0, c0 = time.perf_counter(), time.thread_time()
+    res = compiled.run(stop_on_event=False, duration=seconds)
+    wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+    return seconds / wall, seconds / cpu, res.event
+
+
+def run(log: Callable[[str], None]) -> dict[str, Any]:
+    log("control: building the compressor cell")
+    cell = compressor_cell()
+    log(f"control: {STEPS} cylinder_insert steps with DAQP (condensed QP)")
+    ours, ours_contact, _ = _measure(cell, "daqp", STEPS)
+    log(f"control:   step median {ours['median']} µs, p99 {ours['p99']} µs (of which contact query median "
+        f"{ours_contact['median']} µs)")
+    cpu, _, _ = _measure(cell, "daqp", STEPS, clock=time.thread_time_ns)
+    log(f"control:   the same in CPU time of this thread: median {cpu['median']} µs, p99 {cpu['p99']} µs")
+    log(f"control: {STEPS // 4} steps with the same QP through casadi.conic ({BASELINE.split(':')[1]})")
+    base, base_contact, _ = _measure(cell, BASELINE, STEPS // 4)
+    log(f"control:   step median {base['median']} µs, p99 {base['p99']} µs")
+    base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 4, clock=time.thread_time_ns)
+    log(f"control:   in CPU time: median {base_cpu['median']} µs, p99 {base_cpu['p99']} µs")
+    log("control: a 10 s cylinder_insert at 1 kHz")
+    rtf, rtf_cpu, event = _realtime_factor(cell)
+    log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
+    load = os.getloadavg()[0]
+    log(f"control: load average during the run {load:.2f} on {os.cpu_count()} cores")
+    return {
+        "cylinder_insert_step_us": ours,
+        "baseline_step_us": base,
+        "realtime_factor": round(rtf, 2),
+        "cylinder_insert_step_cpu_us": cpu,
+        "baseline_step_cpu_us": base_cpu,
+        "realtime_factor_cpu": round(rtf_cpu, 2),
+        "contact_query_us": ours_contact,
+        "step_without_contact_us": {"median": round(ours["median"] - ours_contact["median"], 2)},
+        "load_average": round(load, 2),
+        "baseline": f"casadi.conic {BASELINE.split(':')[1]}, same loop, same process",
+    }
