@@ -49,3 +49,10 @@ def test_every_error_response_is_problem_json(client):
             for status, resp in errors.items():
                 assert resp["content"] == {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}
     assert "HTTPValidationError" not in schema["components"]["schemas"]
+
+
+def test_created_resources_document_their_location(client):
+    paths = client.get("/openapi.json").json()["paths"]
+    upload = paths["/v1/assemblies"]["post"]["responses"]
+    assert "Location" in upload["201"]["headers"] and "Location" in upload["200"]["headers"]
+    assert "Location" in paths["/v1/assemblies/{assembly_id}/plans"]["post"]["responses"]["201"]["headers"]

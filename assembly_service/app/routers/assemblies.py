@@ -13,6 +13,7 @@ from assembly_service.app.upload import REQUEST_BODY, read_upload
 from assembly_service.db.models import AssemblyRow
 
 router = APIRouter(prefix="/v1/assemblies", tags=["assemblies"])
+LOCATION = {"Location": {"description": "the assembly's URL", "schema": {"type": "string"}}}
 
 
 def get_assembly_row(assembly_id: str, session: Session = Depends(get_session)) -> AssemblyRow:
@@ -24,7 +25,9 @@ def get_assembly_row(assembly_id: str, session: Session = Depends(get_session)) 
 
 @router.post(
     "", status_code=201, response_model=AssemblyDetail, openapi_extra={"requestBody": REQUEST_BODY},
-    responses={200: {"model": AssemblyDetail, "description": "the same content was uploaded before: that assembly"},
+    responses={201: {"description": "a new assembly", "headers": LOCATION},
+               200: {"model": AssemblyDetail, "description": "the same content was uploaded before: that assembly",
+                     "headers": LOCATION},
                **responses(400, 401, 413, 415, 422, 500)},
     summary="Upload an assembly package",
 )

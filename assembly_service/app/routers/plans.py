@@ -27,7 +27,9 @@ def get_plan_row(plan_id: str, session: Session = Depends(get_session)) -> PlanR
 
 
 @router.post("/v1/assemblies/{assembly_id}/plans", status_code=201, response_model=PlanResource,
-             responses=responses(401, 404, 422, 500), summary="Plan the assembly: sequence, skills, parameters")
+             responses={201: {"description": "the new plan", "headers": {"Location": {
+                 "description": "the plan's URL", "schema": {"type": "string"}}}},
+                 **responses(401, 404, 422, 500)}, summary="Plan the assembly: sequence, skills, parameters")
 def create_plan(response: Response, request: PlanRequest = Body(PlanRequest()),
                 row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session),
                 services: Services = Depends(get_services)) -> dict:
