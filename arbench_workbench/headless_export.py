@@ -10,9 +10,24 @@ import os
 import sys
 import traceback
 
-REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if REPO_ROOT not in sys.path:  # the document's proxies are saved under arbench_workbench.core
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO_ROOT = os.path.dirname(HERE)
+
+
+def _use_this_package() -> None:
+    """Import arbench_workbench from this script's own folder: the document's proxies are saved under
+    arbench_workbench.core, and a copy installed in FreeCAD's Mod folder (registered by its Init.py at
+    start-up) may be an older version than the exporter being run."""
+    loaded = sys.modules.get("arbench_workbench")
+    if loaded is not None and os.path.dirname(os.path.abspath(getattr(loaded, "__file__", "") or "")) != HERE:
+        for name in [n for n in sys.modules if n == "arbench_workbench" or n.startswith("arbench_workbench.")]:
+            del sys.modules[name]
+    if REPO_ROOT in sys.path:
+        sys.path.remove(REPO_ROOT)
     sys.path.insert(0, REPO_ROOT)
+
+
+_use_this_package()
 
 
 def run(model: str, out: str, as_zip: bool) -> dict:

@@ -73,7 +73,10 @@ def export(model: Path, out: Path, *, as_zip: bool = False) -> tuple[Path, Assem
         result_path = Path(tmp) / "result.json"
         env = dict(os.environ, ARBENCH_EXPORT_MODEL=str(model), ARBENCH_EXPORT_OUT=str(target),
                    ARBENCH_EXPORT_ZIP="1" if as_zip else "0", ARBENCH_EXPORT_RESULT=str(result_path))
-        proc = subprocess.run([find_freecadcmd(), str(SCRIPT)], env=env, capture_output=True, text=True,
+        # run the script by path: `freecadcmd SCRIPT` would import it by module name from sys.path, where
+        # a copy installed in FreeCAD's Mod folder comes first
+        code = f"import runpy; runpy.run_path({str(SCRIPT)!r}, run_name='headless_export')"
+        proc = subprocess.run([find_freecadcmd(), "-c", code], env=env, capture_output=True, text=True,
                               timeout=TIMEOUT_S, cwd=tmp)
         if not result_path.is_file():
             tail = (proc.stdout + proc.stderr)[-2000:]

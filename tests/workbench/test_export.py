@@ -201,3 +201,21 @@ def test_export_of_a_small_document_in_si_units(fc, doc, tmp_path):
     assert "grasp_frame" not in t  # no grasp frame: a warning, not an error
     assert any("no grasp frame" in p.message for p in core.validate(doc))
     assert content["tessellation"]["linear_deflection"] == pytest.approx(1e-5)
+
+
+def test_arbench_export_uses_its_own_core_over_an_older_copy_in_freecads_mod_folder(freecadcmd, tmp_path):
+    from assembly_service.cli.install_workbench import install
+
+    data_home = tmp_path / "xdg"
+    installed = install(data_home / "FreeCAD" / "Mod", copy=True)
+    export_py = Path(installed) / "core" / "export.py"
+    assert export_py.is_file()
+    export_py.write_text(export_py.read_text().replace('EXPORTER = "arbench_workbench 0.1.0"',
+                                                       'EXPORTER = "a stale copy"'))
+    env = dict(os.environ, ARBENCH_FREECADCMD=freecadcmd, XDG_DATA_HOME=str(data_home), HOME=str(tmp_path))
+    main = "import sys; from assembly_service.cli import main; sys.exit(main(sys.argv[1:]))"
+    out = tmp_path / "package"
+    proc = subprocess.run([sys.executable, "-c", main, "export", str(SAMPLES / "compressor" / "compressor.FCStd"),
+                           "-o", str(out)], cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "assembly.json").read_text())["source"]["exporter"] == "arbench_workbench 0.1.0"
