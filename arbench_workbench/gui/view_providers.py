@@ -211,7 +211,8 @@ class ViewProviderFrame(_ViewProviderBase):
         if _is_geo_feature(obj):
             self.transform.setToDefaults()
         else:
-            placement = getattr(obj, "Placement", FreeCAD.Placement())
+            # a detached copy: in 0.20 calling into obj.Placement.Rotation writes back and touches obj
+            placement = FreeCAD.Placement(getattr(obj, "Placement", FreeCAD.Placement()))
             self.transform.translation.setValue(tuple(placement.Base))
             self.transform.rotation.setValue(tuple(placement.Rotation.Q))
         length = float(getattr(obj, "AxisLength", 10.0) or 10.0)
@@ -290,9 +291,9 @@ class ViewProviderTask(_ViewProviderBase):
         moving, fixed = getattr(obj, "MovingFrame", None), getattr(obj, "FixedFrame", None)
         if moving is None or fixed is None:
             return None
-        start, end = moving.Placement.Base, fixed.Placement.Base
+        start, end = FreeCAD.Vector(moving.Placement.Base), FreeCAD.Vector(fixed.Placement.Base)
         if _is_geo_feature(obj):
-            inverse = obj.Placement.inverse()
+            inverse = FreeCAD.Placement(obj.Placement).inverse()
             start, end = inverse.multVec(start), inverse.multVec(end)
         return start, end
 
