@@ -10,7 +10,7 @@ from assembly_service.planning.cell import CellConfig
 from assembly_service.planning.errors import PlanningError
 from assembly_service.planning.geometry import pose_matrix
 from assembly_service.planning.skills import SkillSelectionRules
-from skills.world import matrix_to_wxyz
+from skills.world import Pose, WorldFrame, matrix_to_wxyz
 
 Vec3 = list[float]
 
@@ -28,8 +28,16 @@ class ApplicationParameters(BaseModel):
     symmetry_frame: str | None = None
     assembly_direction: Vec3 = Field(description="assembly frame")
     direction_in_fixed_frame: Vec3 = Field(description="the assembly direction in fixed_frame's axes")
-    assembled_pose: FramedPose = Field(description="moving_frame relative to fixed_frame when assembled")
-    prehole_pose: FramedPose = Field(description="moving_frame relative to fixed_frame before the guarded approach")
+    assembled_pose: FramedPose = Field(description="task_frame relative to fixed_frame when assembled")
+    prehole_pose: FramedPose = Field(description="task_frame relative to fixed_frame before the guarded approach: "
+                                     "the assembled pose backed off by approach_depth against the assembly direction")
+    grasp_approach: Vec3 = Field(description="direction the TCP's z points when grasping, grasp frame axes "
+                                 "(the frame's `approach`, else its z)")
+    grasp_tcp_pose: FramedPose = Field(description="the TCP at the grasp, relative to grasp_frame")
+    pregrasp_tcp_pose: FramedPose = Field(description="the TCP pregrasp_offset back along the approach, relative to "
+                                          "grasp_frame")
+    retract_tcp_pose: FramedPose = Field(description="the TCP retract_offset back along the approach, relative to "
+                                         "grasp_frame")
     pregrasp_offset: float
     postgrasp_offset: float
     prehole_offset: float
@@ -65,8 +73,8 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
         raise PlanningError(f"task '{task.name}': no grasp_frame given and no frame '{grasp}' on part "
                             f"'{task.moving_part}'")
     T_fixed = _frame_in_assembly(pkg, task.fixed_frame)
-    T_moving = _frame_in_assembly(pkg, task.moving_frame)
-    rel = np.linalg.inv(T_fixed) @ T_moving
+    T_task = _frame_in_assembly(pkg, task.task_frame)
+    rel = np.linalg.inv(T_fixed) @ T_task
     d_fixed = T_fixed[:3, :3].T @ np.asarray(task.assembly_direction, dtype=float)
     p = task.parameters
     depth = {InsertParameters: lambda: p.insertion_length, ScrewParameters: lambda: p.engagement_length,
@@ -75,6 +83,15 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
     pre = rel.copy()
     pre[:3, 3] -= d_fixed * approach
     part = pkg.part(task.moving_part)
+    g = pkg.frame(grasp)
+    tcp = WorldFrame(name=g.name, role="grasp", pose=Pose(xyz=g.pose.xyz, wxyz=g.pose.wxyz),
+                     approach=g.approach).tcp_offset()  # the control layer's one definition
+
+    def backed_off(distance: float) -> FramedPose:
+        T = tcp.copy()
+        T[:3, 3] = -distance * T[:3, 2]
+        return _framed(T, grasp)
+
     extra: dict[str, object] = {}
     if isinstance(p, InsertParameters):
         extra = {"insertion_length": p.insertion_length, "peg_diameter": p.peg_diameter,
@@ -90,7 +107,9 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
         symmetry_frame=part.symmetry.frame if part.symmetry else None,
         assembly_direction=[float(c) for c in task.assembly_direction],
         direction_in_fixed_frame=[float(c) + 0.0 for c in d_fixed], assembled_pose=_framed(rel, task.fixed_frame),
-        prehole_pose=_framed(pre, task.fixed_frame), pregrasp_offset=rules.pregrasp_offset,
+        prehole_pose=_framed(pre, task.fixed_frame), grasp_approach=[float(c) for c in tcp[:3, 2]],
+        grasp_tcp_pose=backed_off(0.0), pregrasp_tcp_pose=backed_off(rules.pregrasp_offset),
+        retract_tcp_pose=backed_off(rules.retract_offset), pregrasp_offset=rules.pregrasp_offset,
         postgrasp_offset=rules.postgrasp_offset, prehole_offset=rules.prehole_offset,
         retract_offset=rules.retract_offset, approach_depth=approach,
         guard_force_threshold=rules.guard_force_threshold, guard_max_travel=2.0 * rules.prehole_offset, **extra)

@@ -59,23 +59,22 @@ def task_steps(choice: SkillChoice, app: ApplicationParameters, process: Process
     steps = [
         Step(skill="open_gripper", kind="atomic", purpose="open before grasping",
              parameters={"tool": tool.name, "width": tool.max_opening}),
-        Step(skill=move, kind="atomic", purpose="pregrasp",
-             parameters={"frame": tcp, "target": _target(app.grasp_frame, [0, 0, -app.pregrasp_offset]),
-                         "speed": rules.move_speed, **sym}),
-        Step(skill=move, kind="atomic", purpose="grasp",
-             parameters={"frame": tcp, "target": _target(app.grasp_frame, [0, 0, 0]), "speed": rules.guard_speed,
+        Step(skill=move, kind="atomic", purpose="pregrasp: back off along the grasp approach",
+             parameters={"frame": tcp, "target": app.pregrasp_tcp_pose.model_dump(), "speed": rules.move_speed,
                          **sym}),
+        Step(skill=move, kind="atomic", purpose="grasp",
+             parameters={"frame": tcp, "target": app.grasp_tcp_pose.model_dump(), "speed": rules.guard_speed, **sym}),
         Step(skill="close_gripper", kind="atomic", purpose="grasp the part",
              parameters={"tool": tool.name, "force": tool.grasp_force, "grasp_frame": app.grasp_frame}),
         Step(skill=move, kind="atomic", purpose="postgrasp: lift the part off its presentation",
              parameters={"frame": app.grasp_frame,
                          "target": _target(app.presentation_frame, list(lifted), matrix_to_wxyz(grasp_in_part[:3, :3])),
                          "speed": rules.move_speed, **sym}),
-        Step(skill=move, kind="atomic", purpose="prehole: stand off the mating frame",
-             parameters={"frame": app.moving_frame, "target": app.prehole_pose.model_dump(),
+        Step(skill=move, kind="atomic", purpose="prehole: the task frame stands off the mating frame",
+             parameters={"frame": app.task_frame, "target": app.prehole_pose.model_dump(),
                          "speed": rules.move_speed, **sym}),
         Step(skill="guarded_cartesian", kind="atomic", purpose="guarded approach until contact",
-             parameters={"frame": app.moving_frame, "relative_to": app.fixed_frame,
+             parameters={"frame": app.task_frame, "relative_to": app.fixed_frame,
                          "direction": app.direction_in_fixed_frame, "speed": rules.guard_speed,
                          "force_threshold": app.guard_force_threshold, "max_travel": app.guard_max_travel}),
     ]
@@ -90,7 +89,7 @@ def task_steps(choice: SkillChoice, app: ApplicationParameters, process: Process
                                       "insertion_length": app.insertion_length}))
     elif choice.skill == "grasp_and_insert_position":
         steps.append(Step(skill="move_cartesian", kind="atomic", purpose="position-controlled insertion",
-                          parameters={"frame": app.moving_frame, "target": app.assembled_pose.model_dump(),
+                          parameters={"frame": app.task_frame, "target": app.assembled_pose.model_dump(),
                                       "speed": rules.position_insertion_speed}))
     elif choice.skill == "grasp_and_screw":
         steps.append(Step(skill="screw_insert", kind="atomic", purpose="screw in",
@@ -101,8 +100,7 @@ def task_steps(choice: SkillChoice, app: ApplicationParameters, process: Process
     steps += [
         Step(skill="open_gripper", kind="atomic", purpose="release the part",
              parameters={"tool": tool.name, "width": tool.max_opening}),
-        Step(skill="move_cartesian", kind="atomic", purpose="retract",
-             parameters={"frame": tcp, "target": _target(app.grasp_frame, [0, 0, -app.retract_offset]),
-                         "speed": rules.move_speed}),
+        Step(skill="move_cartesian", kind="atomic", purpose="retract along the grasp approach",
+             parameters={"frame": tcp, "target": app.retract_tcp_pose.model_dump(), "speed": rules.move_speed}),
     ]
     return steps

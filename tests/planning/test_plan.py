@@ -66,7 +66,18 @@ def test_compressor_steps_reference_frames_by_name(compressor_plan, compressor):
     app = rotor.application_parameters
     assert app.grasp_frame == "small_rotor_grasp" and app.presentation_frame == "feeder_small_rotor"
     assert app.tcp_frame == "gripper_tcp" and app.symmetry_frame == "small_rotor_body"
-    # The prehole pose is the assembled pose backed off by insertion length + stand-off along the axis.
+    # The grasp frame's approach is -z (down onto the rotor's top): the TCP points down and pregrasp is above.
+    from skills.world import pose_matrix
+
+    assert app.grasp_approach == pytest.approx([0.0, 0.0, -1.0])
+    pre = pose_matrix(app.pregrasp_tcp_pose.xyz, app.pregrasp_tcp_pose.wxyz)
+    assert app.pregrasp_tcp_pose.relative_to == "small_rotor_grasp"
+    assert pre[:3, 3] == pytest.approx([0.0, 0.0, 0.05]) and pre[:3, 2] == pytest.approx([0.0, 0.0, -1.0])
+    assert app.retract_tcp_pose.xyz == pytest.approx([0.0, 0.0, 0.05]) and app.grasp_tcp_pose.xyz == pytest.approx([0, 0, 0])
+    # The task frame (peg tip, z down) sits 191 mm deep in the bore (mouth frame, z up) when assembled;
+    # the prehole pose is that backed off by insertion length + stand-off along the axis.
+    assert app.assembled_pose.xyz == pytest.approx([0.0, 0.0, -0.191], abs=1e-9)
+    assert app.prehole_pose.xyz == pytest.approx([0.0, 0.0, 0.021], abs=1e-9)
     back = np.asarray(app.assembled_pose.xyz) - np.asarray(app.prehole_pose.xyz)
     assert back == pytest.approx(np.asarray(app.direction_in_fixed_frame) * (0.192 + 0.02), abs=1e-9)
     names = {f.name for f in pkg.frames} | {p.name for p in pkg.parts} | {p.frame for p in cell.presentations}
