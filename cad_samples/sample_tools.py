@@ -5,8 +5,13 @@ import os
 import sys
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-if REPO_ROOT not in sys.path:
-    sys.path.insert(0, REPO_ROOT)
+_loaded = sys.modules.get("arbench_workbench")  # a copy in FreeCAD's Mod folder, registered by its Init.py
+if _loaded is not None and not os.path.abspath(getattr(_loaded, "__file__", "") or "").startswith(REPO_ROOT + os.sep):
+    for _name in [n for n in sys.modules if n == "arbench_workbench" or n.startswith("arbench_workbench.")]:
+        del sys.modules[_name]
+if REPO_ROOT in sys.path:
+    sys.path.remove(REPO_ROOT)
+sys.path.insert(0, REPO_ROOT)
 
 import FreeCAD  # noqa: E402
 import Part  # noqa: E402

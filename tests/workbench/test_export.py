@@ -219,3 +219,19 @@ def test_arbench_export_uses_its_own_core_over_an_older_copy_in_freecads_mod_fol
                            "-o", str(out)], cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert json.loads((out / "assembly.json").read_text())["source"]["exporter"] == "arbench_workbench 0.1.0"
+
+
+@pytest.mark.parametrize("sample", SAMPLE_NAMES)
+def test_the_generator_rebuilds_the_committed_sample(freecadcmd, tmp_path, sample):
+    """The samples are reproducible: the generator gives the committed package again (only the hash of the
+    new .FCStd differs, since FreeCAD stamps the save time into it)."""
+    env = dict(os.environ, ARBENCH_SAMPLE_OUT=str(tmp_path))
+    proc = subprocess.run([freecadcmd, str(SAMPLES / sample / "generate.py")], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert (tmp_path / "package" / "assembly.json").is_file(), proc.stdout[-2000:] + proc.stderr[-2000:]
+    fresh, committed = _files(tmp_path / "package"), _files(SAMPLES / sample / "package")
+    new_json, old_json = json.loads(fresh.pop("assembly.json")), json.loads(committed.pop("assembly.json"))
+    assert fresh == committed  # the meshes, byte for byte
+    new_json["source"].pop("sha256")
+    old_json["source"].pop("sha256")
+    assert new_json == old_json
