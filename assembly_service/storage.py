@@ -10,6 +10,7 @@ import hashlib
 import os
 import re
 import tempfile
+import time
 from pathlib import Path
 
 _SHA256 = re.compile(r"^[0-9a-f]{64}$")
@@ -20,9 +21,23 @@ def sha256_hex(data: bytes) -> str:
 
 
 class MeshStore:
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, stale_temp_age: float = 3600.0) -> None:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
+        self.sweep_temporaries(stale_temp_age)
+
+    def sweep_temporaries(self, older_than: float) -> list[Path]:
+        """Remove temp files a killed writer left behind (only old ones: another process may be writing)."""
+        cutoff = time.time() - older_than
+        removed = []
+        for tmp in self.root.glob("*/.tmp-*"):
+            try:
+                if tmp.stat().st_mtime < cutoff:
+                    tmp.unlink()
+                    removed.append(tmp)
+            except FileNotFoundError:
+                pass
+        return removed
 
     def path(self, sha256: str) -> Path:
         if not _SHA256.match(sha256):

@@ -42,7 +42,7 @@ async def create_assembly(request: Request, response: Response,
 
 
 @router.get("", response_model=AssemblyPage, responses=responses(401, 422, 500), summary="List assemblies")
-def list_assemblies(request: Request, limit: int = Query(20, ge=1, le=100), offset: int = Query(0, ge=0, le=10**9),
+def list_assemblies(limit: int = Query(20, ge=1, le=100), offset: int = Query(0, ge=0, le=10**9),
                     session: Session = Depends(get_session)) -> dict:
     rows, total = records.page(session, limit, offset)
     nxt = f"/v1/assemblies?limit={limit}&offset={offset + limit}" if offset + limit < total else None
