@@ -6,9 +6,9 @@ and the hole profile (bottom, bore wall, 45° chamfer, top face) are polylines i
 Between profile vertices the penetration is convex along the axis, so the deepest points are
 at the vertices: each peg vertex ring is tested against the hole profile and each hole vertex
 ring against the peg profile (the vertex of one against the surface of the other, as a mesh
-collision would). Flat faces (peg tip on the bottom or on the top face) are sampled at
-`face_points` points around the tip rim, each carrying 1/n of the stiffness, so a flat seat has
-a rotational stiffness. The peg cross-section is taken exactly (the ring's extreme point in the
+collision would). The tip face on the bottom is sampled at `face_points` points around the tip
+rim, each carrying 1/n of the stiffness, so a flat seat has a rotational stiffness; the tip face
+on the top face (a lens of overlap near the rim) is carried by the tip ring's extreme point. The peg cross-section is taken exactly (the ring's extreme point in the
 displacement direction), which keeps the result exact for tilts well below a radian.
 
 Frames: the peg frame sits at the centre of the tip face with z along the axis, out of the tip
@@ -203,7 +203,9 @@ class PegInHole:
             X, Y, Z = cx + r * wx / wn, cy + r * wy / wn, cz + r * wz / wn
             rho = math.hypot(X, Y)
             hit = self._hole_sdf(rho, Z)
-            if hit is None or hit[0] in _HOLE_FACES or hit[1] <= _EPS:
+            # The tip ring's extreme point also carries a tip face resting on the top face (a lens of
+            # overlap near the rim, which the fixed face samples would miss); the bottom is sampled.
+            if hit is None or hit[1] <= _EPS or (hit[0] in _HOLE_FACES and not (i == 0 and hit[0] == _TOP)):
                 continue
             sg, depth, qr, qz = hit
             dr = (qr - rho) / depth
@@ -237,17 +239,17 @@ class PegInHole:
                 emit(vx, vy, zv, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth, depth,
                      self._keys_hole[i], _PEG_NAMES[sg])
 
-        # 3) the tip face against the bottom or the top face, sampled around the tip rim.
+        # 3) the tip face against the bottom, sampled around the tip rim.
         rt = self.r_tip
         lowest = pz - rt * math.sqrt(max(0.0, 1.0 - bz * bz))
-        if lowest < -self.hole_depth + 1e-3 or (lowest < 1e-3 and math.hypot(px, py) + rt > self.r_outer - 1e-3):
+        if lowest < -self.hole_depth + 1e-3:
             e1x, e1y, e1z, e2x, e2y, e2z = M[0][0], M[1][0], M[2][0], M[0][1], M[1][1], M[2][1]
             scale = self._face_scale
             for i, (c, s_) in enumerate(self._face_dirs):
                 X, Y, Z = px + rt * (c * e1x + s_ * e2x), py + rt * (c * e1y + s_ * e2y), pz + rt * (c * e1z + s_ * e2z)
                 rho = math.hypot(X, Y)
                 hit = self._hole_sdf(rho, Z)
-                if hit is None or hit[0] not in _HOLE_FACES or hit[1] <= _EPS:
+                if hit is None or hit[0] not in (_BOTTOM, _BASE) or hit[1] <= _EPS:
                     continue
                 sg, depth, qr, qz = hit
                 dr = (qr - rho) / depth
