@@ -157,6 +157,9 @@ class ViewProviderFrame(_ViewProviderBase):
     def build(self, vobj, root):
         from pivy import coin
 
+        if "ShowLabel" not in vobj.PropertiesList:
+            vobj.addProperty("App::PropertyBool", "ShowLabel", "ARBench", "draw the frame's name beside it")
+            vobj.ShowLabel = True
         self.transform = coin.SoTransform()
         self.scale = coin.SoScale()
         self.style = coin.SoDrawStyle()
@@ -222,7 +225,12 @@ class ViewProviderFrame(_ViewProviderBase):
         for node, colour in zip(self.colours, AXIS_COLOURS):
             node.rgb.setValue(_mix(colour, STALE_TINT) if stale else colour)
         self.label_colour.rgb.setValue(LABEL_STALE if stale else LABEL_COLOUR)
-        self.label.string.setValue(obj.Label + (" (stale)" if stale else ""))
+        shown = bool(getattr(obj.ViewObject, "ShowLabel", True)) if obj.ViewObject is not None else True
+        self.label.string.setValue((obj.Label + (" (stale)" if stale else "")) if shown else "")
+
+    def onChanged(self, vobj, prop):
+        if prop == "ShowLabel":
+            self.refresh()
 
     def updateData(self, obj, prop):
         self.refresh()

@@ -220,6 +220,7 @@ def test_a_frame_that_loses_its_face_is_drawn_stale(gui):
     assert lost["pattern"] != fresh["pattern"]
     assert lost["label"] == fresh["label"] + " (stale)"
     assert lost["base"] == pytest.approx([85.0, 45.0, 50.0], abs=1e-6)  # keeps its last placement
+    assert stale["hidden_label"] == "" and stale["shown_again"] == lost["label"]  # the ShowLabel view property
 
 
 def test_view_providers_come_back_when_the_document_is_reopened(gui):
