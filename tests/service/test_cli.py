@@ -28,12 +28,13 @@ def server(tmp_path_factory):
     """`arbench serve` with a token, as a subprocess; stopped (by its pid) after the module."""
     data = tmp_path_factory.mktemp("serve")
     port = free_port()
+    log = open(data / "serve.log", "w")  # a file, not a pipe: a full pipe would stall the server
     proc = subprocess.Popen([*ARBENCH, "serve", "--port", str(port), "--log-level", "warning"],
-                            env=_env(data, ARBENCH_API_TOKEN=TOKEN), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            env=_env(data, ARBENCH_API_TOKEN=TOKEN), stdout=log, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
     try:
         wait_healthy(url, timeout=60)
+        assert "bearer token required" in (data / "serve.log").read_text()
         yield url
     finally:
         proc.terminate()
@@ -42,6 +43,7 @@ def server(tmp_path_factory):
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait(timeout=5)
+        log.close()
 
 
 def test_serve_refuses_non_loopback_without_token(tmp_path):
