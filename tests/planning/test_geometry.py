@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import trimesh
 
 from assembly_service.planning.geometry import Scene, make_sweep, sweep_hits
@@ -81,3 +82,41 @@ def test_inside_out_mesh_is_still_eroded_inwards():
     s = Scene.build(package("inverted", [doc_m, doc_s]), {"mover": mover, "side": side})
     assert not _hits(s, "mover", "side")
     assert np.all(s.parts["mover"].eroded(TOL).min(axis=0) > 0) and np.all(s.parts["mover"].eroded(TOL).max(axis=0) < 0.01)
+
+
+def _sampled_hits(scene, part, obstacle, direction, step=5e-4):
+    """Reference: the eroded part translated in small steps, one fcl query per step (slow, but plain)."""
+    import fcl
+
+    from assembly_service.planning.geometry import bvh
+
+    g = scene.parts[part]
+    length = scene.sweep_length(part, direction, 1e-3)
+    model = bvh(g.eroded(TOL), g.mesh.faces)
+    for s in np.arange(0.0, length + step, step):
+        obj = fcl.CollisionObject(model, fcl.Transform(np.eye(3), direction * s))
+        if fcl.collide(obj, scene.parts[obstacle].obj, fcl.CollisionRequest(), fcl.CollisionResult()):
+            return True
+    return False
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_exact_sweep_agrees_with_a_fine_sampled_sweep(seed):
+    rng = np.random.default_rng(seed)
+    boxes: list[tuple[str, np.ndarray, np.ndarray]] = []
+    while len(boxes) < 6:
+        lo = rng.uniform(0.0, 0.08, 3)
+        hi = lo + rng.uniform(0.004, 0.03, 3)
+        if all(np.any(hi <= b_lo) or np.any(b_hi <= lo) for _, b_lo, b_hi in boxes):  # no overlaps at rest
+            boxes.append((f"box_{len(boxes)}", lo, hi))
+    s = _scene(*[(n, tuple(lo), tuple(hi)) for n, lo, hi in boxes])
+    directions = [np.array([0.0, 0.0, 1.0]), np.array([-1.0, 0.0, 0.0]), np.array([1.0, 1.0, 1.0]) / np.sqrt(3)]
+    found = 0
+    for mover, _, _ in boxes:
+        for d in directions:
+            for other, _, _ in boxes:
+                if other != mover:
+                    exact = _hits(s, mover, other, d)
+                    assert exact == _sampled_hits(s, mover, other, d), (seed, mover, other, d)
+                    found += exact
+    assert found > 0  # the scenes do contain blockers
