@@ -9,6 +9,8 @@
 - precedence_30_s / precedence_100_s: the generated plate-and-pin stack, with the AABB broad phase;
   baselines: the same sweep on all pairs, no broad phase (precedence_*_all_pairs_s).
 - collision_queries_100 (and _all_pairs): narrow-phase python-fcl queries for the 100-part stack.
+- precedence_30_sampled_s: the textbook way, for contrast: every pair, the eroded part stepped along
+  its path in SAMPLE_STEP increments with one fcl query per step (30 parts only: it is slow).
 """
 from __future__ import annotations
 
@@ -25,9 +27,12 @@ from typing import Any
 import httpx
 
 from assembly_service.planning import generated_stack, load_package_dir, make_plan, precedence_graph
+from assembly_service.planning.geometry import Scene, bvh
+from assembly_service.planning.precedence import SWEEP_MARGIN, sweep_tolerance
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 COMPRESSOR = REPO_ROOT / "cad_samples" / "compressor" / "package"
+SAMPLE_STEP = 1e-3  # m
 COLD_RUNS = 3
 WARM_RUNS = 10
 
@@ -126,9 +131,48 @@ def precedence_figures(n_parts: int, log: Callable[[str], None]) -> dict[str, An
     return out
 
 
+def sampled_precedence(pkg: Any, meshes: Any, step: float = SAMPLE_STEP) -> tuple[set[tuple[str, str]], int]:
+    """(before, after) pairs and query count by the sampled, all-pairs sweep (the benchmark's naive baseline)."""
+    import fcl  # noqa: PLC0415
+    import numpy as np  # noqa: PLC0415
+
+    scene = Scene.build(pkg, meshes)
+    tol = sweep_tolerance(pkg)
+    movers = {t.moving_part: t.name for t in pkg.tasks}
+    pairs, queries = set(), 0
+    for t in pkg.tasks:
+        g = scene.parts[t.moving_part]
+        d = -np.asarray(t.assembly_direction, dtype=float)
+        length = scene.sweep_length(t.moving_part, d, SWEEP_MARGIN)
+        model = bvh(g.eroded(tol), g.mesh.faces)
+        for other, o in scene.parts.items():
+            if other == t.moving_part:
+                continue
+            for s in np.arange(0.0, length + step, step):
+                queries += 1
+                obj = fcl.CollisionObject(model, fcl.Transform(np.eye(3), d * s))
+                if fcl.collide(obj, o.obj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                    if other in movers:
+                        pairs.add((t.name, movers[other]))
+                    break
+    return pairs, queries
+
+
+def sampled_figures(n_parts: int, log: Callable[[str], None]) -> dict[str, Any]:
+    pkg, meshes, truth = generated_stack(n_parts)
+    t0 = time.perf_counter()
+    pairs, queries = sampled_precedence(pkg, meshes)
+    dt = time.perf_counter() - t0
+    log(f"{n_parts}-part stack, sampled sweep ({SAMPLE_STEP * 1e3:g} mm steps, all pairs): {dt:.3f} s, "
+        f"{queries} collision queries, {'= ground truth' if pairs == truth else 'DIFFERS from the ground truth'}")
+    return {f"precedence_{n_parts}_sampled_s": round(dt, 4), f"collision_queries_{n_parts}_sampled": queries,
+            f"precedence_{n_parts}_sampled_matches_truth": pairs == truth}
+
+
 def run(log: Callable[[str], None]) -> dict[str, Any]:
     figures: dict[str, Any] = {}
     figures.update(precedence_figures(30, log))
+    figures.update(sampled_figures(30, log))
     figures.update(precedence_figures(100, log))
     figures.update(compressor_figures(log))
     return figures

@@ -20,3 +20,9 @@ def test_compressor_figures_go_through_the_asgi_app(compressor_dir, monkeypatch)
     assert {"compressor_cold_ms", "compressor_warm_ms", "compressor_direct_ms"} <= set(out)
     assert all(out[k] > 0 for k in ("compressor_cold_ms", "compressor_warm_ms", "compressor_direct_ms"))
     assert any("cold run 1" in line for line in lines)
+
+
+def test_sampled_baseline_finds_the_same_graph():
+    out = bench.sampled_figures(7, lambda _line: None)
+    assert out["precedence_7_sampled_matches_truth"] is True
+    assert out["collision_queries_7_sampled"] > 100
