@@ -5,6 +5,7 @@ import math
 import random
 from collections import defaultdict
 from collections.abc import Sequence
+from decimal import Decimal
 from typing import NamedTuple
 
 EXACT_LIMIT = 12
@@ -99,5 +100,7 @@ def _knuth_estimate(n: int, edges: Sequence[tuple[int, int]], samples: int, seed
     mean = sum(scaled) / samples
     var = sum((s - mean) ** 2 for s in scaled) / max(samples - 1, 1)
     rel = math.sqrt(var / samples) / mean
-    return SequenceCount(math.exp(top) * mean, False,
+    # e^top overflows a float past ~170 free tasks (170! > 1e306): then the estimate is an int via Decimal.
+    estimate = math.exp(top) * mean if top < 700 else int(Decimal(top).exp() * Decimal(mean))
+    return SequenceCount(estimate, False,
                          f"estimated: Knuth's random-path estimator, {samples} samples, seed {seed}", rel)

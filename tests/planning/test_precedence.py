@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -268,3 +269,8 @@ def test_pin_too_thick_for_its_hole_is_blocked_by_its_own_mate():
     err = info.value
     assert err.task == "insert_pin_1" and err.mate == "plate_1" and "plate_1" in err.blockers
     assert "own mating part 'plate_1'" in str(err)
+
+
+def test_estimate_of_a_huge_count_does_not_overflow():
+    big = count_linear_extensions(200, [], ideal_budget=5, samples=3)
+    assert isinstance(big.count, int) and len(str(big.count)) == len(str(math.factorial(200)))
