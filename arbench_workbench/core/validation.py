@@ -10,10 +10,14 @@ NAME_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
 
 
 def exported_parts(doc) -> list:
-    """The parts the package holds: every part that an ARBench frame or symmetry refers to, in document order."""
-    referenced = {o.Part.Name for o in doc.Objects if fr.arbench_kind(o) in fr.FRAME_KINDS + ("symmetry",)
-                  and o.Part is not None}
-    return [o for o in doc.Objects if o.Name in referenced]
+    """The parts the package holds, in document order: every part an ARBench frame or symmetry refers to, and
+    every other visible top-level solid (the planner must see it to avoid it)."""
+    from arbench_workbench.core.tasks import assembly_parts
+
+    names = {o.Part.Name for o in doc.Objects if fr.arbench_kind(o) in fr.FRAME_KINDS + ("symmetry",)
+             and o.Part is not None}
+    names |= {o.Name for o in assembly_parts(doc) if getattr(o, "Visibility", True)}
+    return [o for o in doc.Objects if o.Name in names]
 
 
 def tasks_of(doc) -> list:

@@ -235,3 +235,25 @@ def test_the_generator_rebuilds_the_committed_sample(freecadcmd, tmp_path, sampl
     new_json["source"].pop("sha256")
     old_json["source"].pop("sha256")
     assert new_json == old_json
+
+
+def test_unannotated_visible_solids_are_exported_too(fc, doc, tmp_path):
+    V, Part, core = fc.V, fc.Part, fc.core
+    plate = doc.addObject("Part::Feature", "plate")
+    plate.Shape = Part.makeBox(40, 40, 10, V(-20, -20, 0)).cut(Part.makeCylinder(2.55, 8, V(0, 0, 2)))
+    pin = doc.addObject("Part::Feature", "pin")
+    pin.Shape = Part.makeCylinder(2.5, 20, V(0, 0, 2))
+    wall = doc.addObject("Part::Feature", "wall")  # no annotation, but in the way
+    wall.Shape = Part.makeBox(5, 40, 30, V(30, -20, 0))
+    tool = doc.addObject("Part::Box", "tool")  # consumed by the cut below: not a part
+    tool.Length = 5
+    body = doc.addObject("Part::Cut", "block")
+    body.Base, body.Tool = doc.addObject("Part::Box", "raw"), tool
+    body.Placement = fc.App.Placement(V(-80, 0, 0), fc.App.Rotation())
+    doc.recompute()
+    core.make_part_frame(plate, fixed=True)
+    hole = next(f"Face{i + 1}" for i, f in enumerate(plate.Shape.Faces) if isinstance(f.Surface, Part.Cylinder))
+    core.make_task("insert", pin, "Face1", plate, hole)
+    content = core.export_package(doc, str(tmp_path / "pkg"))
+    assert [p["name"] for p in content["parts"]] == ["plate", "pin", "wall", "block"]
+    assert any(p.object == "wall" and "has no part frame" in p.message for p in core.validate(doc))
