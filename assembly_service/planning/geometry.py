@@ -97,6 +97,8 @@ class Scene:
             if p.name not in meshes:
                 raise PlanningError(f"part '{p.name}': no mesh given")
             m = meshes[p.name].copy()
+            if len(m.faces) == 0 or not np.all(np.isfinite(m.vertices)):
+                raise PlanningError(f"part '{p.name}': its mesh has no triangles or non-finite vertices")
             m.apply_transform(pose_matrix(p.placement))
             v = np.asarray(m.vertices)
             parts[p.name] = PartGeometry(p.name, m, world_object(bvh(v, m.faces)), v.min(axis=0), v.max(axis=0))

@@ -120,3 +120,14 @@ def test_exact_sweep_agrees_with_a_fine_sampled_sweep(seed):
                     assert exact == _sampled_hits(s, mover, other, d), (seed, mover, other, d)
                     found += exact
     assert found > 0  # the scenes do contain blockers
+
+
+def test_missing_or_empty_mesh_is_a_planning_error():
+    from assembly_service.planning import PlanningError
+
+    doc, mesh = box_part("only", (0, 0, 0), (0.01, 0.01, 0.01))
+    pkg = package("empty", [doc])
+    with pytest.raises(PlanningError, match="part 'only': no mesh"):
+        Scene.build(pkg, {})
+    with pytest.raises(PlanningError, match="part 'only': its mesh has no triangles"):
+        Scene.build(pkg, {"only": trimesh.Trimesh()})
