@@ -41,7 +41,7 @@ def validate(doc, *, refresh: bool = True) -> list:
     warn = lambda obj, msg: problems.append(Problem("warning", obj.Name, msg))  # noqa: E731
     parts = exported_parts(doc)
     if not parts:
-        problems.append(Problem("error", doc.Name, "the document has no annotated parts (add a part frame)"))
+        problems.append(Problem("error", doc.Name, "the document has no solid parts to export"))
     names = {}
     for obj in parts + [o for o in doc.Objects if fr.arbench_kind(o) in ("feature_frame", "grasp_frame",
                                                                           "task_frame", "task")]:
