@@ -47,8 +47,12 @@ class _Command:
         return {"Pixmap": paths.icon(self.icon), "MenuText": self.menu_text, "ToolTip": self.tooltip,
                 "CmdType": "NoTransaction"}
 
+    edits_annotations = True  # such commands wait while a task panel (the offset editor) is open
+
     def IsActive(self):
         try:
+            if self.edits_annotations and FreeCADGui.Control.activeDialog():
+                return False
             return _has_document() and self.fits(selection.current_picks())
         except Exception as exc:  # IsActive runs on every GUI update: say it once, don't crash or spam
             _report_once(self.name, exc)
@@ -248,6 +252,7 @@ class EditFrameCommand(_Command):
 
 
 class ExportCommand(_Command):
+    edits_annotations = False
     name = "ARBench_Export"
     icon = "Export"
     menu_text = "Export assembly"
@@ -273,6 +278,7 @@ class ExportCommand(_Command):
 
 
 class ValidateCommand(_Command):
+    edits_annotations = False
     name = "ARBench_Validate"
     icon = "Validate"
     menu_text = "Validate annotations"

@@ -119,6 +119,12 @@ def test_feature_frame_on_a_selected_face_through_the_gui(gui):
     assert frame["in_scene"] == 3 and frame["visible"]  # and they are in the 3D view's scene graph
 
 
+def test_annotation_commands_wait_while_the_offset_panel_is_open(gui):
+    ff = steps(gui, "feature_frame_through_gui")
+    # a face is selected, but the panel is open: only the commands that change nothing stay active
+    expect(ff["states_while_panel_open"], ["ARBench_Validate", "ARBench_Export"])
+
+
 def test_frame_offset_panel_edits_the_offset(gui):
     ff = steps(gui, "feature_frame_through_gui")
     assert ff["dialog_open"] and ff["panel_found"] and ff["panel_fields"] == 7
@@ -151,6 +157,7 @@ def test_part_and_grasp_frames_through_the_gui(gui):
     part = steps(gui, "part_frame_through_gui")
     assert [(m["kind"], m["view_provider"]) for m in part["made"]] == [("part_frame", "ViewProviderFrame")]
     assert part["made"][0]["icon"].endswith("PartFrame.svg") and part["part"] == "Plate"
+    expect(part["states_with_part_frame_selected"], DOCUMENT_COMMANDS)  # a part frame has no offset to edit
     grasp = steps(gui, "grasp_frame_through_gui")
     assert [(m["kind"], m["view_provider"]) for m in grasp["made"]] == [("grasp_frame", "ViewProviderFrame")]
     assert grasp["made"][0]["icon"].endswith("GraspFrame.svg")
@@ -172,6 +179,12 @@ def test_export_through_the_file_dialog_writes_the_zip(gui):
     assert "assembly.json" in exp["members"] and any(m.startswith("meshes/") for m in exp["members"])
     assert {"Plate", "Peg", "SmallPeg"} <= set(exp["parts"])
     assert len(exp["tasks"]) >= 2
+
+
+def test_export_into_a_folder_through_the_gui(gui):
+    exp = steps(gui, "export_to_folder_through_gui")
+    assert "assembly.json" in exp["files"]
+    assert any(f.startswith("meshes/") and f.endswith(".stl") for f in exp["files"]), exp["files"]
 
 
 def test_a_refused_task_is_shown_to_the_user(gui):
