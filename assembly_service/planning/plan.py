@@ -54,7 +54,11 @@ class Plan(_Model):
 
 def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None, precedence: PrecedenceGraph, *,
               cell: CellConfig | None = None, rules: SkillSelectionRules | None = None) -> Plan:
-    """Sequence the tasks, select and parameterise a composed skill for each, and list its steps."""
+    """Sequence the tasks, select and parameterise a composed skill for each, and list its steps.
+
+    `meshes` is accepted for the API's symmetry and may be None: the geometry has already gone into
+    `precedence`; the plan needs only the package's frames and task parameters.
+    """
     cell = cell or default_cell()
     rules = rules or SkillSelectionRules()
     known = {t.name for t in pkg.tasks}
