@@ -95,7 +95,8 @@ class PrecedenceGraph(_Model):
     feasible_sequences_exact: bool
     feasible_sequences_method: str
     feasible_sequences_rel_stderr: float | None = Field(default=None, description="of an estimate")
-    collision_queries: int = Field(description="narrow-phase python-fcl queries run")
+    collision_queries: int = Field(description="narrow-phase queries run: python-fcl collide calls, plus one "
+                                   "containment ray test per obstacle whose surface the sweep does not cross")
     candidate_pairs: int = Field(description="(moving part, obstacle) pairs left by the AABB broad phase")
     all_pairs: int = Field(description="(moving part, obstacle) pairs without a broad phase")
     sweep_tolerance: float = Field(description="erosion of the moving part, m")
