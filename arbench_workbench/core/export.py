@@ -212,7 +212,7 @@ def build_package(doc, name: Optional[str] = None) -> tuple:
         volume, com, inertia = _mass_properties(shape)
         bb = shape.BoundBox  # (optimalBoundingBox crashes FreeCAD 0.20 on some shapes)
         entry = {"name": pname, "label": part.Label, "mesh": mesh_path, "mesh_sha256": hashlib.sha256(stl).hexdigest(),
-                 "placement": _pose(geometry.placement_of(part), "assembly"), "fixed": False, "volume": _num(volume * MM ** 3),
+                 "placement": _pose(geometry.global_placement(part), "assembly"), "fixed": False, "volume": _num(volume * MM ** 3),
                  "center_of_mass": _m(com),
                  "bounding_box": {"min": _m((bb.XMin, bb.YMin, bb.ZMin)), "max": _m((bb.XMax, bb.YMax, bb.ZMax))}}
         pf = fr.part_frame_of(part)

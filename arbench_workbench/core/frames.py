@@ -206,7 +206,7 @@ def make_feature_frame(part, subname: str, *, role: str = "feature", name: Optio
     shape = geometry.local_shape(part)
     local_pick = None
     if picked_point is not None:
-        local_pick = geometry.placement_of(part).inverse().multVec(FreeCAD.Vector(*picked_point))
+        local_pick = geometry.global_placement(part).inverse().multVec(FreeCAD.Vector(*picked_point))
     try:
         prim = geometry.classify(shape, subname, edge_parameter=float(edge_parameter), picked_point=local_pick)
     except ValueError as exc:
@@ -314,7 +314,7 @@ def _apply(obj, prim) -> None:
 
 def _update_placement(obj) -> None:
     if obj.Part is not None:
-        obj.Placement = geometry.placement_of(obj.Part).multiply(FreeCAD.Placement(obj.PoseInPart))
+        obj.Placement = geometry.global_placement(obj.Part).multiply(FreeCAD.Placement(obj.PoseInPart))
 
 
 def rebind_frame(obj, shape=None) -> Optional[Problem]:

@@ -73,6 +73,22 @@ def placement_of(obj) -> FreeCAD.Placement:
     return FreeCAD.Placement(obj.Placement)
 
 
+def global_placement(obj) -> FreeCAD.Placement:
+    """The part frame in the assembly (document) frame: obj.Placement composed with any containers'
+    (App::Part) placements around it."""
+    getter = getattr(obj, "getGlobalPlacement", None)
+    if getter is not None:
+        return FreeCAD.Placement(getter())
+    return placement_of(obj)
+
+
+def global_element(part, subname: str):
+    """A copy of one element of the part, placed in the assembly frame."""
+    element = get_element(local_shape(part), subname).copy()
+    element.Placement = global_placement(part).multiply(FreeCAD.Placement(element.Placement))
+    return element
+
+
 def local_shape(part) -> "Part.Shape":
     """The part's shape expressed in its own part frame (the frame given by `part.Placement`)."""
     shape = part.Shape.copy()

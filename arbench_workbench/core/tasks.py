@@ -51,7 +51,7 @@ class Side:
             self.prim = geometry.classify(self.shape, subname)
         except ValueError as exc:
             raise AnnotationError("part '{}': {}".format(part.Label, exc)) from exc
-        pl = geometry.placement_of(part)
+        pl = geometry.global_placement(part)
         self.placement = pl
         p = self.prim
         self.axis = pl.Rotation.multVec(p.axis) if p.axis is not None else None
@@ -169,8 +169,8 @@ def place_parameters(moving: Side, fixed: Side, parts: list, *, angular_toleranc
     if abs(gap) > distance_tolerance:
         raise AnnotationError("the faces {} and {} are not in contact in the assembled pose: they are {:.4f} mm apart"
                               .format(moving.label, fixed.label, abs(gap)))
-    face_m = moving.part.Shape.getElement(moving.subname)
-    face_f = fixed.part.Shape.getElement(fixed.subname)
+    face_m = geometry.global_element(moving.part, moving.subname)
+    face_f = geometry.global_element(fixed.part, fixed.subname)
     try:
         area = face_m.common(face_f).Area
     except Exception as exc:  # an OCC boolean failure: say which faces, not just what OCC said
@@ -310,7 +310,7 @@ def update_task(obj) -> Optional[str]:
     obj.Problem = ""
     tf = obj.TaskFrame
     if tf is not None and tf.Part is not None:
-        local = geometry.placement_of(tf.Part).Rotation.inverted().multVec(FreeCAD.Vector(obj.AssemblyDirection))
+        local = geometry.global_placement(tf.Part).Rotation.inverted().multVec(FreeCAD.Vector(obj.AssemblyDirection))
         if (tf.AlignZ - local).Length > 1e-9:
             tf.AlignZ = local
             fr.rebind_frame(tf)

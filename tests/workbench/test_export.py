@@ -257,3 +257,26 @@ def test_unannotated_visible_solids_are_exported_too(fc, doc, tmp_path):
     content = core.export_package(doc, str(tmp_path / "pkg"))
     assert [p["name"] for p in content["parts"]] == ["plate", "pin", "wall", "block"]
     assert any(p.object == "wall" and "has no part frame" in p.message for p in core.validate(doc))
+
+
+def test_parts_inside_an_app_part_container_are_placed_in_the_assembly_frame(fc, doc, tmp_path):
+    V, Part, core = fc.V, fc.Part, fc.core
+    group = doc.addObject("App::Part", "cell")
+    group.Placement = fc.App.Placement(V(100, 0, 0), fc.App.Rotation(V(0, 0, 1), 90))
+    plate = doc.addObject("Part::Feature", "plate")
+    plate.Shape = Part.makeBox(40, 40, 10, V(-20, -20, 0)).cut(Part.makeCylinder(2.55, 8, V(0, 0, 2)))
+    group.addObject(plate)
+    pin = doc.addObject("Part::Feature", "pin")  # outside the container, placed where the hole is
+    pin.Shape = Part.makeCylinder(2.5, 20)
+    pin.Placement = fc.App.Placement(V(100, 0, 2), fc.App.Rotation())
+    doc.recompute()
+    hole = next(f"Face{i + 1}" for i, f in enumerate(plate.Shape.Faces) if isinstance(f.Surface, Part.Cylinder))
+    task = core.make_task("insert", pin, "Face1", plate, hole, name="insert_pin")
+    assert task.Clearance == pytest.approx(0.1) and task.InsertionLength == pytest.approx(8.0)
+    assert [o.Name for o in doc.Objects if "Touched" in o.State and o.Name in ("plate", "pin", "cell")] == []
+    content = core.export_package(doc, str(tmp_path / "pkg"))
+    placement = next(p for p in content["parts"] if p["name"] == "plate")["placement"]
+    assert placement["xyz"] == pytest.approx([0.1, 0.0, 0.0])
+    assert placement["wxyz"] == pytest.approx([math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)])
+    frame = doc.getObject(task.FixedFrame.Name)
+    assert (frame.Placement.Base - V(100, 0, 10)).Length < 1e-9  # drawn at the hole's mouth, in the assembly
