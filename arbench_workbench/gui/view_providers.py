@@ -2,7 +2,8 @@
 
 - A frame (part, feature, grasp or task frame) is a triad at its global Placement: red x, green y,
   blue z, each `AxisLength` mm long with a cone at its tip, and its label. A stale frame (it lost its
-  sub-element on a recompute) is drawn dashed and greyed, with "(stale)" after its label.
+  sub-element on a recompute) is drawn dashed and greyed, with "(stale)" after its label. A grasp frame
+  also has a grey arrow coming in along its Approach direction.
 - A task is an arrow from its moving frame to its fixed frame, coloured by task kind.
 - A symmetry has no geometry; it shows in the tree with its icon.
 
@@ -25,6 +26,7 @@ TASK_COLOURS = {"insert": (1.0, 0.8, 0.0), "place": (0.0, 0.8, 0.9), "screw": (0
 AXIS_COLOURS = ((0.9, 0.1, 0.1), (0.1, 0.75, 0.1), (0.15, 0.3, 1.0))
 LABEL_COLOUR = (1.0, 0.92, 0.55)  # readable on FreeCAD's dark-to-light blue background
 LABEL_STALE = (0.6, 0.6, 0.6)
+APPROACH_COLOUR = (0.55, 0.55, 0.6)
 STALE_TINT = 0.45  # a stale frame's colours are mixed this much towards grey
 STALE_PATTERN = 0x0F0F  # dashed
 SOLID_PATTERN = 0xFFFF
@@ -203,6 +205,34 @@ class ViewProviderFrame(_ViewProviderBase):
             cone.bottomRadius = 0.06
             sep.addChild(cone)
             root.addChild(sep)
+        if self.kind == "grasp_frame":
+            self.build_approach(root)
+
+    def build_approach(self, root):
+        """A grey arrow that comes in along the grasp's Approach direction and stops short of the origin."""
+        from pivy import coin
+
+        sep = coin.SoSeparator()
+        colour = coin.SoBaseColor()
+        colour.rgb.setValue(APPROACH_COLOUR)
+        self.approach_coords = coin.SoCoordinate3()
+        self.approach_cone_at = coin.SoTransform()
+        cone = coin.SoCone()
+        cone.height = 0.25
+        cone.bottomRadius = 0.08
+        for node in (colour, self.approach_coords, coin.SoLineSet(), self.approach_cone_at, cone):
+            sep.addChild(node)
+        root.addChild(sep)
+
+    def refresh_approach(self):
+        approach = FreeCAD.Vector(getattr(self.Object, "Approach", FreeCAD.Vector(0, 0, -1)))
+        if approach.Length < 1e-12:
+            return
+        approach.normalize()
+        start, tip = approach * -1.6, approach * -0.35
+        self.approach_coords.point.setValues(0, 2, [tuple(start), tuple(tip)])
+        self.approach_cone_at.translation.setValue(tuple(tip - approach * 0.125))
+        self.approach_cone_at.rotation.setValue(tuple(FreeCAD.Rotation(FreeCAD.Vector(0, 1, 0), approach).Q))
 
     def is_stale(self) -> bool:
         return bool(getattr(self.Object, "Stale", False))
@@ -225,6 +255,8 @@ class ViewProviderFrame(_ViewProviderBase):
         for node, colour in zip(self.colours, AXIS_COLOURS):
             node.rgb.setValue(_mix(colour, STALE_TINT) if stale else colour)
         self.label_colour.rgb.setValue(LABEL_STALE if stale else LABEL_COLOUR)
+        if hasattr(self, "approach_coords"):
+            self.refresh_approach()
         shown = bool(getattr(obj.ViewObject, "ShowLabel", True)) if obj.ViewObject is not None else True
         self.label.string.setValue((obj.Label + (" (stale)" if stale else "")) if shown else "")
 

@@ -161,6 +161,7 @@ def test_part_and_grasp_frames_through_the_gui(gui):
     grasp = steps(gui, "grasp_frame_through_gui")
     assert [(m["kind"], m["view_provider"]) for m in grasp["made"]] == [("grasp_frame", "ViewProviderFrame")]
     assert grasp["made"][0]["icon"].endswith("GraspFrame.svg")
+    assert grasp["drawn"]["line_sets"] == 4 and grasp["drawn"]["cones"] == 4  # the triad and the approach
 
 
 def test_symmetry_through_its_dialog(gui):
@@ -261,7 +262,8 @@ def test_a_model_annotated_headless_is_drawn_when_opened(showcase):
     assert set(kinds.values()) == {"ViewProviderFrame", "ViewProviderTask", "ViewProviderSymmetry"}, kinds
     for name, seen in opened["drawn"].items():
         if kinds[name] == "ViewProviderFrame":
-            assert seen == {"line_sets": 3, "mode_child": 0}, (name, seen)
+            axes = 4 if seen["kind"] == "grasp_frame" else 3  # a grasp also draws its approach
+            assert (seen["line_sets"], seen["mode_child"]) == (axes, 0), (name, seen)
         elif kinds[name] == "ViewProviderTask":
             assert seen["line_sets"] == 1 and seen["mode_child"] == 0, (name, seen)
     shot = steps(showcase, "showcase_screenshot")
