@@ -158,7 +158,9 @@ def precedence_graph(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]
         # A blocker that never moves, or the task's own mating part (whose frame the task needs in place).
         stuck = [b for b in blockers if b in static or b == t.fixed_part]
         if stuck:
-            raise BlockedTaskError(t.name, t.moving_part, stuck, removal, mate=t.fixed_part)
+            free = [list(d) for d in AXIS_DIRECTIONS  # a hint for the user, as ASAP would search
+                    if not _blockers(scene, t.moving_part, np.asarray(d, dtype=float), tol, broad_phase, exempt, counts)]
+            raise BlockedTaskError(t.name, t.moving_part, stuck, removal, mate=t.fixed_part, free_directions=free)
         for b in blockers:
             edges.append(PrecedenceEdge(
                 before=t.name, after=movers[b], reason="blocking", blocking_part=b, direction=_vec(removal),

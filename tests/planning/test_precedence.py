@@ -51,6 +51,23 @@ def test_compressor_own_bore_contact_does_not_block_but_a_fixed_lid_does(compres
     assert err.task == "insert_littlerotor" and err.part == "small_rotor" and err.blockers == ["lid"]
     assert err.direction == UP
     assert "insert_littlerotor" in str(err) and "'lid'" in str(err)
+    assert err.free_directions == []  # in its bore under a fixed lid, no axis direction is free either
+
+
+def test_blocked_task_suggests_the_free_axis_directions():
+    # A block placed downwards under a fixed roof, but free to slide out sideways along +x.
+    base, base_mesh = box_part("base", (-0.05, -0.05, -0.01), (0.05, 0.05, 0.0), fixed=True)
+    roof, roof_mesh = box_part("roof", (-0.05, -0.05, 0.02), (0.05, 0.05, 0.03), fixed=True)
+    wall, wall_mesh = box_part("wall", (-0.03, -0.05, 0.0), (-0.02, 0.05, 0.02), fixed=True)
+    block, block_mesh = box_part("block", (-0.02, -0.01, 0.0), (0.0, 0.01, 0.02))
+    task, frames = place_task("place_block", "block", "base", (0.0, 0.0, -1.0))
+    pkg = package("roofed", [base, roof, wall, block], [task], frames)
+    with pytest.raises(BlockedTaskError) as info:
+        precedence_graph(pkg, {"base": base_mesh, "roof": roof_mesh, "wall": wall_mesh, "block": block_mesh})
+    err = info.value
+    assert err.blockers == ["roof"] and err.direction == UP
+    assert sorted(map(tuple, err.free_directions)) == [(0.0, -1.0, 0.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)]
+    assert "could leave along" in str(err)
 
 
 def test_generated_stack_30_equals_ground_truth():
