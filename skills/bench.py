@@ -52,7 +52,8 @@ def _at_the_bore(cell, qp_backend: str):
     if not chain[-1].ok:
         raise RuntimeError(f"benchmark set-up failed at {chain[-1].skill}: {chain[-1].event}")
     cs.runner.qp_backend = qp_backend
-    spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.depth)
+    spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.depth,
+                             hole_frame=task.hole_frame)
     return cs, spec
 
 

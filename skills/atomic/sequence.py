@@ -37,7 +37,8 @@ def insert_specs(task_frame: str, hole_frame: str, depth: float, insertion_force
     """prehole → guarded_cartesian → cylinder_insert (depth counted from the mouth)."""
     return [L.move_cartesian(hole_frame, L.above(PREHOLE), frame=task_frame, symmetric=True, name="prehole"),
             L.guarded_cartesian(frame=task_frame, max_travel=PREHOLE + 0.02),
-            L.cylinder_insert(task_frame, insertion_force, dither_amplitude, depth=depth, **insert_kw)]
+            L.cylinder_insert(task_frame, insertion_force, dither_amplitude, depth=depth, hole_frame=hole_frame,
+                              **insert_kw)]
 
 
 def run_chain(runner: SkillRunner, specs: list[AtomicSkillSpec], last_duration: float | None = None) -> list[SkillResult]:

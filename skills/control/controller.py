@@ -34,8 +34,9 @@ class Clik:
         self.v_max = robot.v_max * velocity_scale
         self.constraints = [t.constraint for t in tasks]
         self.qp = QPController(robot.nq, 0, self.constraints, c=c, backend=qp_backend) if solver == "qp" else None
-        self.lo = np.zeros(robot.nq)
-        self.hi = np.zeros(robot.nq)
+        # the q̇ bounds are written straight into the QP's bound arrays
+        self.lo = self.qp.bounds_lo if self.qp is not None else np.zeros(robot.nq)
+        self.hi = self.qp.bounds_hi if self.qp is not None else np.zeros(robot.nq)
         self._kq = np.zeros(robot.nq)
         self._lo0 = limit_gain * (robot.q_min + limit_margin)
         self._hi0 = limit_gain * (robot.q_max - limit_margin)
@@ -57,8 +58,6 @@ class Clik:
             t.output.evaluate(t.constraint)
         self.bounds(q)
         if self.qp is not None:
-            self.qp.bounds_lo[:] = self.lo
-            self.qp.bounds_hi[:] = self.hi
             return self.qp.solve()[: self.robot.nq]
         return solve_nullspace(self.constraints, self.robot.nq, self.lo, self.hi)
 

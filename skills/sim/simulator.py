@@ -106,8 +106,10 @@ class Simulator:
         self.wrench_world = np.zeros(6)   # on the held part, about its origin, world axes
         self.wrench_sensor = np.zeros(6)  # true wrench at the sensor origin, sensor axes
         self.ft = np.zeros(6)             # the sensor's reading
-        self.T_world_tcp = np.eye(4)
         self.T_world_sensor = np.eye(4)
+        self._held_fid = -1              # a Pinocchio frame at the held part's origin, fixed to the TCP
+        self._r_sensor_held = np.zeros(3)  # the held part's origin in sensor axes (constant while held)
+        self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
         self._J = np.zeros((6, self.robot.nq))
         self._twist = np.zeros(6)
         self._tw = np.zeros(6)
@@ -119,13 +121,16 @@ class Simulator:
     def held_pose(self) -> np.ndarray | None:
         return None if self.held is None else self.part_pose[self.held]
 
+    @property
+    def T_world_tcp(self) -> np.ndarray:
+        return self.T_wb @ self.robot.pose(self.robot.tcp)
+
     def _kinematics(self) -> None:
         r = self.robot
         r.update(self.q)
-        np.matmul(self.T_wb, r.pose(r.tcp), out=self.T_world_tcp)
         np.matmul(self.T_wb, r.pose(r.ft_sensor), out=self.T_world_sensor)
         if self.held is not None:
-            np.matmul(self.T_world_tcp, self.T_tcp_held, out=self.part_pose[self.held])
+            np.matmul(self.T_wb, r.pose(self._held_fid), out=self.part_pose[self.held])
 
     # -- commands ------------------------------------------------------------------------------
     def close_gripper(self) -> None:
@@ -202,6 +207,10 @@ class Simulator:
         _, name, detail = best
         self.held = name
         self.T_tcp_held = np.linalg.inv(tcp) @ self.part_pose[name]
+        r = self.robot
+        self._held_fid = r.attach_frame("sim_held_part", r.tcp, self.T_tcp_held)
+        r.update(self.q)  # attaching may have rebuilt the Pinocchio data
+        self._r_sensor_held = (np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid))[:3, 3].copy()
         self.events.append(SimEvent(self.t, "grasped", {"part": name, **detail}))
         if self.contact is not None:
             self.contact.set_held(name)
@@ -212,12 +221,10 @@ class Simulator:
         else:
             r = self.robot
             T_h = self.part_pose[self.held]
-            np.matmul(r.jacobian(r.tcp), self.qd, out=self._twist)
-            tw = self._tw
-            np.matmul(self.R_wb, self._twist.reshape(2, 3).T, out=self._vw)  # columns: v, ω in world axes
-            w = self._vw[:, 1]
-            tw[:3] = self._vw[:, 0] + _cross(w, T_h[:3, 3] - self.T_world_tcp[:3, 3])
-            tw[3:] = w
+            tw = self._tw  # [v of the part's origin; ω], base axes, then world axes
+            np.matmul(r.jacobian(self._held_fid), self.qd, out=tw)
+            if self._rotated_base:
+                np.matmul(tw.reshape(2, 3), self.R_wb.T, out=tw.reshape(2, 3))
             res = self.contact.step(T_h, tw, dt)
             self.last_contact = res
             self.wrench_world[:] = res.wrench
@@ -225,14 +232,10 @@ class Simulator:
 
     def _sense(self) -> None:
         """Move the held part's wrench to the sensor origin and axes; add the sensor's noise and bias."""
-        Ts = self.T_world_sensor
-        f = self.wrench_world[:3]
-        tau = self.wrench_world[3:]
-        if self.held is not None:
-            tau = tau + _cross(self.part_pose[self.held][:3, 3] - Ts[:3, 3], f)
-        R = Ts[:3, :3]
-        np.matmul(f, R, out=self.wrench_sensor[:3])  # Rᵀ f
-        np.matmul(tau, R, out=self.wrench_sensor[3:])
+        ws = self.wrench_sensor
+        np.matmul(self.wrench_world.reshape(2, 3), self.T_world_sensor[:3, :3], out=ws.reshape(2, 3))  # Rᵀf, Rᵀτ
+        if self.held is not None:  # moment about the sensor origin: τ_s = Rᵀτ + r × Rᵀf
+            ws[3:] += _cross(self._r_sensor_held, ws[:3])
         self.ft[:] = self.wrench_sensor if self.sensor is None else self.sensor.measure(self.wrench_sensor)
 
     def violations(self) -> list[SimEvent]:

@@ -22,27 +22,15 @@ def _insert(cell, part, grasp_offset=None, settle=None, **insert_kw):
     cs = make_cell_sim(cell)
     task = cell.insert_for(part)
     tab = TABLE_II[part]
-    results = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame, grasp_offset))
-    if results[-1].ok:
-        pre, guarded, insert = insert_specs(task.task_frame, task.hole_frame, task.depth, tab["insertion_force"],
-                                            tab["dither_amplitude"], **insert_kw)
-        results += run_chain(cs.runner, [pre, guarded])
-        if results[-1].ok:
-            # cylinder_insert counts its depth from where the guarded move made contact
-            pair = next(p for p in cs.contact.pairs if p.peg_part == part)
-            d0 = pair.insertion_depth(cs.sim.part_pose[part], cs.sim.part_pose[task.hole_part])
-            spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"],
-                                     depth=task.depth - d0, **insert_kw)
-            dur = None if settle is None else spec_duration_until_inserted(cs, spec) + settle
-            results.append(cs.runner.run(spec, stop_on_event=settle is None, duration=dur))
+    specs = grasp_specs(cell.world, task.grasp_frame, grasp_offset) + insert_specs(
+        task.task_frame, task.hole_frame, task.depth, tab["insertion_force"], tab["dither_amplitude"], **insert_kw)
+    # with `settle`, stay in cylinder_insert after the bottom (as paper 4's Fig. 7 does)
+    results = run_chain(cs.runner, specs, last_duration=None if settle is None else 15.0)
+    if settle is not None and results[-1].skill == "cylinder_insert":
+        r = results[-1]
+        keep = r.column("t") <= r.t + settle
+        r.log = r.log[keep]
     return cs, results
-
-
-def spec_duration_until_inserted(cs, spec):
-    """Upper bound of the insertion time at the set-point speed, used to size a run that settles."""
-    depth = spec.parameters["success_depth"]
-    speed = abs(spec.parameters["insertion_force"]) * spec.parameters["gains"][2] * 0.5
-    return depth / speed
 
 
 @pytest.fixture(scope="module")
