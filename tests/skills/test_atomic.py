@@ -174,3 +174,15 @@ def test_specs_are_declarative_json(cell):
     again = AtomicSkillSpec.model_validate_json(spec.model_dump_json())
     assert again == spec
     assert again.resolved().constraints[0].admittance.setpoint == [0.0, 0.0, -33.5, 0.0, 0.0, 0.0]
+
+
+def test_a_run_is_deterministic_for_a_seed(cell):
+    from skills.sim import SimConfig
+
+    def run(seed):
+        cs = make_cell_sim(cell, SimConfig(seed=seed), sensor_noise=(0.5, 0.02), sensor_bias=(0.2, 0, 0, 0, 0, 0))
+        spec = L.cylinder_insert("tcp", -20.0, 1.0, depth=0.5, timeout=0.3)  # in free air: noise-driven motion
+        return cs.runner.run(spec).log
+    a, b, c = run(1), run(1), run(2)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
