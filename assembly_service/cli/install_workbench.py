@@ -15,6 +15,7 @@ The reliable answer is FreeCAD's own `FreeCAD.getUserAppDataDir()`, so this comm
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import shutil
@@ -40,18 +41,27 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="FreeCAD's Mod folder (default: asked from freecadcmd, e.g. ~/.local/share/FreeCAD/Mod)")
     p.add_argument("--copy", action="store_true", help="copy the files instead of making a symbolic link")
     p.add_argument("--freecadcmd", default=None, help="the freecadcmd executable to ask for the Mod folder")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_handle)
 
 
 def _handle(args: argparse.Namespace) -> int:
     try:
-        mod_dir = args.mod_dir if args.mod_dir is not None else default_mod_dir(args.freecadcmd)
+        if args.mod_dir is not None:
+            mod_dir, found_by = args.mod_dir, "--mod-dir"
+        else:
+            mod_dir, found_by = locate_mod_dir(args.freecadcmd)
         target = install(mod_dir, copy=args.copy)
     except InstallError as exc:
         print(f"arbench install-workbench: {exc}", file=sys.stderr)
         return 1
-    how = "copied to" if args.copy else "linked at"
-    print(f"ARBench workbench {how} {target}")
+    mode = "copy" if args.copy else "link"
+    if args.json:
+        print(json.dumps({"target": str(target), "mode": mode, "mod_dir": str(mod_dir), "mod_dir_from": found_by,
+                          "source": str(WORKBENCH_SOURCE)}))
+        return 0
+    print(f"ARBench workbench {'copied to' if args.copy else 'linked at'} {target}")
+    print(f"(Mod folder from {found_by})")
     print("Restart FreeCAD and pick 'ARBench' in the workbench selector.")
     return 0
 
@@ -91,14 +101,18 @@ def _remove(path: Path) -> None:
 
 
 def default_mod_dir(freecadcmd: str | None = None, *, env: dict[str, str] | None = None) -> Path:
-    """FreeCAD's user Mod folder (for the environment `env`, default ours): asked from freecadcmd, else
-    derived from the platform's rules."""
+    """FreeCAD's user Mod folder (for the environment `env`, default ours)."""
+    return locate_mod_dir(freecadcmd, env=env)[0]
+
+
+def locate_mod_dir(freecadcmd: str | None = None, *, env: dict[str, str] | None = None) -> tuple[Path, str]:
+    """(Mod folder, how it was found): asked from freecadcmd, else derived from the platform's rules."""
     exe = freecadcmd or next((found for n in _FREECADCMD_NAMES if (found := shutil.which(n))), None)
     if exe is not None:
         asked = _ask_freecad(exe, env)
         if asked is not None:
-            return asked
-    return fallback_mod_dir(version=None, env=env)
+            return asked, exe
+    return fallback_mod_dir(version=None, env=env), "the platform's default (no freecadcmd answered)"
 
 
 def _ask_freecad(exe: str, env: dict[str, str] | None) -> Path | None:

@@ -1,6 +1,7 @@
 """`arbench install-workbench`: where it puts the workbench, and that FreeCAD then finds it."""
 from __future__ import annotations
 
+import json
 import subprocess
 from pathlib import Path
 
@@ -43,6 +44,19 @@ def test_cli_installs_into_the_given_mod_dir(tmp_path, capsys):
     assert main(["install-workbench", "--mod-dir", str(tmp_path / "Mod"), "--copy"]) == 0
     assert "copied to" in capsys.readouterr().out
     assert (tmp_path / "Mod" / "ARBench" / "InitGui.py").is_file()
+
+
+def test_cli_json_output(tmp_path, capsys):
+    assert main(["install-workbench", "--mod-dir", str(tmp_path / "Mod"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["target"] == str(tmp_path / "Mod" / "ARBench") and out["mode"] == "link"
+    assert out["mod_dir_from"] == "--mod-dir" and Path(out["source"]) == iw.WORKBENCH_SOURCE
+
+
+def test_without_freecad_the_platform_default_is_used(tmp_path):
+    env = {"HOME": str(tmp_path), "PATH": ""}
+    mod_dir, how = iw.locate_mod_dir(str(tmp_path / "no-such-freecadcmd"), env=env)
+    assert mod_dir == tmp_path / ".local" / "share" / "FreeCAD" / "Mod" and "default" in how
 
 
 def test_cli_reports_a_failure(tmp_path, capsys):
