@@ -198,3 +198,27 @@ def pose_above(world: WorldModel, pair: PegInHole, height: float, lateral=(0.0, 
     T_tip[:3, 3] = [lateral[0], lateral[1], height]
     T_world_tip = T_mouth @ T_tip
     return T_world_tip @ np.linalg.inv(pair.T_peg_part_frame)
+
+
+# --- a screw and a threaded block (for the thread model) -------------------------------------------
+M8 = dict(nominal_diameter=0.008, pitch=0.00125, engagement_length=0.012)
+
+
+def screw_world(directory: Path, sections: int = 64) -> WorldModel:
+    """An M8 screw (tip face at its origin, body along +z) above a block with a 16 mm threaded hole."""
+    directory.mkdir(parents=True, exist_ok=True)
+    d, depth = M8["nominal_diameter"], 0.016
+    peg_mesh(d / 2, 0.02, M8["pitch"] / 2, sections).export(directory / "screw.stl")
+    bore_block(d / 2, depth, M8["pitch"] / 2, sections, outer=0.015).export(directory / "block.stl")
+    return WorldModel(
+        mesh_root=str(directory),
+        robot_base=FramedPose(xyz=[0.0, -0.5, 0.0], wxyz=IDENTITY, relative_to="world"),
+        parts=[
+            WorldPart(name="block", mesh="block.stl", fixed=True, material="steel",
+                      pose=FramedPose(xyz=[0.0, 0.0, 0.0], wxyz=IDENTITY, relative_to="world"),
+                      frames=[WorldFrame(name="block_thread", pose=Pose(xyz=[0.0, 0.0, 0.0], wxyz=IDENTITY))]),
+            WorldPart(name="screw", mesh="screw.stl", material="steel",
+                      pose=FramedPose(xyz=[0.0, 0.0, 0.01], wxyz=IDENTITY, relative_to="world"),
+                      frames=[WorldFrame(name="screw_tip", pose=Pose(xyz=[0.0, 0.0, 0.0], wxyz=DOWN))]),
+        ],
+    )

@@ -10,7 +10,9 @@ for). Tightening past x = m keeps m: the screw is engaged and follows the helix 
 The flank force acts along the helix normal (axial cos λ, tangential sin λ, lead angle λ) at
 three points on the pitch radius, with the V-thread's friction μ / cos β (β the flank half
 angle). A lateral bore (a PegInHole with the thread's fit clearance) keeps the screw coaxial.
-At the engagement length the head seats on the top face and the torque rises.
+Once engaged, the flanks have an axial play (`backlash`); turning further than the screw follows
+brings the other flank to bear and pulls it in. At the engagement length the head seats on the
+top face, and tightening on clamps it: the torque rises steeply.
 
 Cross-thread: if, when the thread engages, the screw axis is tilted from the hole axis by more
 than `cross_thread_tolerance`, the threads bind: a radial squeeze that grows with the depth
@@ -38,6 +40,7 @@ class ScrewThread:
     def __init__(self, screw_part: str, screw_frame: str, hole_part: str, hole_frame: str, *,
                  nominal_diameter: float, pitch: float, engagement_length: float,
                  thread_start: float = 0.0, fit_clearance: float = 2e-4, hole_depth: float | None = None,
+                 backlash: float | None = None,
                  head_radius: float | None = None, flank_half_angle: float = math.radians(30.0),
                  cross_thread_tolerance: float = math.radians(3.0), cross_thread_stiffness_ratio: float = 1.0,
                  screw_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True, name: str | None = None) -> None:
@@ -60,6 +63,7 @@ class ScrewThread:
         self.cross_thread_tolerance = float(cross_thread_tolerance)
         self.cross_thread_stiffness_ratio = float(cross_thread_stiffness_ratio)
         self.head_radius = float(head_radius) if head_radius is not None else self.d
+        self.backlash = float(backlash) if backlash is not None else 0.1 * self.pitch  # axial play of the flanks
         depth = float(hole_depth) if hole_depth is not None else self.engagement_length + 3.0 * self.pitch
         self._flip_screw, self._flip_hole = not screw_z_out_of_tip, not hole_z_out_of_hole
         self.bore = PegInHole(screw_part, screw_frame, hole_part, hole_frame, peg_radius=self.d / 2 - fit_clearance / 2,
@@ -128,31 +132,38 @@ class ScrewThread:
         if self._engaged_at is not None and flank < -P / 2:
             self._engaged_at, self.cross_threaded = None, False  # backed out of the thread
 
-        if h <= flank:
-            return out
-        # Flank contact at three points of the pitch circle (hole frame), along the helix normal.
-        lam, cz = self.lead_angle, math.cos(self.lead_angle)
-        depth_n = (h - flank) * cz
+        lam, cz, sz = self.lead_angle, math.cos(self.lead_angle), math.sin(self.lead_angle)
         scale, mu_scale = 1.0 / 3.0, 1.0 / math.cos(self.flank_half_angle)
         z = T[2, 3]
-        for i in range(3):
-            er = np.array([self._cos[i], self._sin[i], 0.0])
-            tighten = np.array([self._sin[i], -self._cos[i], 0.0])  # −z × e_r
-            point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
-            normal = np.array([0.0, 0.0, cz]) + math.sin(lam) * tighten
-            out.append(RawContact(Rwh @ point + pwh, Rwh @ normal, depth_n, (self.name, "flank", i),
-                                  f"{self.kind}:{self.name}/flank", scale, mu_scale))
+
+        def world(v: np.ndarray) -> tuple[float, float, float]:
+            return tuple((Rwh @ v).tolist())
+
+        def flank_contacts(depth: float, up: float, feature: str) -> None:
+            # three points of the pitch circle (hole frame), pushed along the helix normal
+            for i in range(3):
+                er = np.array([self._cos[i], self._sin[i], 0.0])
+                tighten = np.array([self._sin[i], -self._cos[i], 0.0])  # −z × e_r
+                point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
+                normal = up * (np.array([0.0, 0.0, cz]) + sz * tighten)
+                out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(normal), depth * cz,
+                                      (self.name, feature, i), f"{self.kind}:{self.name}/{feature}", scale, mu_scale))
+
+        if h > flank:  # the screw's lower flank on the hole's: pushes it up and along the helix
+            flank_contacts(h - flank, 1.0, "flank")
+        elif self._engaged_at is not None and flank - h > self.backlash:  # the other flank pulls it in
+            flank_contacts(flank - h - self.backlash, -1.0, "upper_flank")
         if self.cross_threaded and self._engaged_at is not None and h > self._engaged_at:
             squeeze = (h - self._engaged_at) * math.tan(self.cross_thread_tolerance) * self.cross_thread_stiffness_ratio
             for i in range(3):
                 er = np.array([self._cos[i], self._sin[i], 0.0])
                 point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
-                out.append(RawContact(Rwh @ point + pwh, Rwh @ (-er), squeeze, (self.name, "cross", i),
+                out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(-er), squeeze, (self.name, "cross", i),
                                       f"{self.kind}:{self.name}/cross_thread", scale, mu_scale))
         seat = h - self.engagement_length
         if seat > 0:
             for i in range(3):
                 point = np.array([self.head_radius * self._cos[i], self.head_radius * self._sin[i], 0.0])
-                out.append(RawContact(Rwh @ point + pwh, Rwh @ np.array([0.0, 0.0, 1.0]), seat,
+                out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(np.array([0.0, 0.0, 1.0])), seat,
                                       (self.name, "seat", i), f"{self.kind}:{self.name}/head_seat", scale))
         return out

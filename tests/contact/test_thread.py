@@ -1,0 +1,88 @@
+"""The helix model of a screw in a threaded hole: thread finding by a reverse turn, advance by the
+pitch, the torque rise at seating, and the early torque rise of a cross-threaded start."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from skills.contact import ContactModel, ContactParams, ScrewThread
+from skills.contact import testbed as tb
+
+from .driver import AdmittanceDriver
+
+AXIAL_FORCE = 10.0
+RATE = 2 * math.pi * 2.0  # rad/s: two turns a second
+
+
+@pytest.fixture(scope="module")
+def screw_world(tmp_path_factory):
+    return tb.screw_world(tmp_path_factory.mktemp("screw"))
+
+
+def turn(world, rate: float, seconds: float, tilt: float = 0.0, start_height: float = 0.0015, mu: float = 0.15,
+         start_turns: float = 0.0):
+    thread = ScrewThread("screw", "screw_tip", "block", "block_thread", **tb.M8)
+    model = ContactModel(world, ContactParams(stiffness=2e5, damping=50.0, mu=mu), [thread])
+    model.set_held("screw")
+    T0 = np.eye(4)
+    c, s = math.cos(tilt), math.sin(tilt)
+    a = -2 * math.pi * start_turns  # the tightening angle from the thread start, about the hole's −z
+    T0[:3, :3] = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]]) @ np.array(
+        [[1, 0, 0], [0, c, -s], [0, s, c]])
+    T0[2, 3] = start_height
+    # task frame on the tip, z into the hole; z follows the axial force, x/y comply, spin is commanded
+    drv = AdmittanceDriver(model, T0, thread.T_screw_part_frame, gains=[5e-4, 5e-4, 1e-3, 0, 0, 0],
+                           setpoint=[0, 0, -AXIAL_FORCE, 0, 0, 0], feed=[0, 0, 0, 0, 0, rate], keep_results=True)
+    depth, engaged = [], []
+    for _ in range(int(seconds / drv.dt)):
+        drv.step()
+        depth.append(-(np.linalg.inv(thread.T_hole_part_frame) @ drv.T @ thread.T_screw_part_frame)[2, 3])
+        engaged.append(thread.engaged)
+    torque = -drv.trace.array("wrench_task")[:, 5]  # the torque resisting the tightening spin
+    return thread, drv, np.array(depth), np.array(engaged), torque
+
+
+def test_reverse_turn_finds_the_thread_start_by_its_drop(screw_world):
+    thread, drv, depth, engaged, _ = turn(screw_world, -RATE / 4, 2.5, start_turns=0.6)
+    window = 200  # steps: the admittance lets the screw fall at K·F = 10 mm/s
+    fall = depth[window:] - depth[:-window]
+    fall[:500] = 0.0  # not the approach onto the thread
+    i = int(np.argmax(fall))
+    # the screw falls (deeper) by about a pitch as its thread start passes the hole's
+    assert fall[i] == pytest.approx(tb.M8["pitch"], rel=0.2)
+    ramp = depth[i - 400: i]
+    assert np.all(np.diff(ramp) < 1e-7) and ramp[0] - ramp[-1] > 0.15 * tb.M8["pitch"]  # it rode up the ramp first
+    assert not engaged.any()
+
+
+def test_tightening_advances_by_the_pitch(screw_world):
+    thread, drv, depth, engaged, torque = turn(screw_world, RATE, 6.5)
+    assert engaged[-1] and not thread.cross_threaded
+    turns = RATE * 1.0 / (2 * math.pi)
+    window = slice(2000, 3000)  # engaged, before seating
+    advance = depth[window.stop] - depth[window.start]
+    assert advance == pytest.approx(turns * tb.M8["pitch"], rel=0.05)
+    running = np.median(torque[window])
+    axial = -np.median(drv.trace.array("wrench_task")[window, 2])  # what the flank carries while following
+    assert 0.5 * AXIAL_FORCE < axial < AXIAL_FORCE
+    # lowering the axially pushed screw along its helix: F r_m (μ' − tan λ), μ' = μ / cos β
+    mu_eff = 0.15 / math.cos(thread.flank_half_angle)
+    expected = axial * thread.r_pitch * (mu_eff - math.tan(thread.lead_angle))
+    assert running == pytest.approx(expected, rel=0.2)
+    # at the engagement length the head seats and the torque climbs far above the running torque
+    seated = int(np.argmax(torque > 3 * running))
+    assert seated > window.stop
+    assert depth[seated] == pytest.approx(tb.M8["engagement_length"], abs=2e-4)
+    assert torque[-1] > 20 * running
+
+
+def test_cross_threaded_start_makes_the_torque_rise_early(screw_world):
+    _, _, depth_ok, _, torque_ok = turn(screw_world, RATE, 3.0)
+    thread, _, depth_x, engaged, torque_x = turn(screw_world, RATE, 3.0, tilt=math.radians(5.0))
+    assert thread.cross_threaded and engaged[-1]
+    at = 0.3 * tb.M8["engagement_length"]
+    i_ok, i_x = np.argmax(depth_ok > at), np.argmax(depth_x > at)
+    assert 0 < i_x and 0 < i_ok
+    assert torque_x[i_x - 50: i_x + 50].mean() > 3 * torque_ok[i_ok - 50: i_ok + 50].mean()
