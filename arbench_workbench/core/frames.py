@@ -25,8 +25,6 @@ DEFAULT_AXIS_LENGTH = 20.0  # mm
 class _Proxy:
     """Common proxy behaviour: no Python state is saved; everything lives in properties."""
 
-    KIND = ""
-
     def __init__(self, obj):
         obj.Proxy = self
 
@@ -58,7 +56,7 @@ def _add_frame_properties(obj, kind: str, role: str) -> None:
     _add(obj, "App::PropertyString", "SubElement", "Frame", "vertex, edge or face of the part the frame sits on")
     _add(obj, "App::PropertyString", "Role", "Frame", "part, feature, grasp or task", role, read_only=True)
     _add(obj, "App::PropertyPlacement", "PoseInPart", "Frame", "pose relative to the part frame", read_only=True)
-    _add(obj, "App::PropertyPlacement", "Placement", "Frame", "global pose, kept = Part.Placement * PoseInPart",
+    _add(obj, "App::PropertyPlacement", "Placement", "Frame", "global pose, kept = part's global placement * PoseInPart",
          read_only=True)
     _add(obj, "App::PropertyPlacement", "Offset", "Frame", "user offset, in the frame's own axes (translation + rotation)")
     _add(obj, "App::PropertyFloat", "EdgeParameter", "Frame", "position along a straight edge, 0..1", 0.5)
