@@ -44,8 +44,8 @@ class Tool(_Model):
     tcp_frame: Name = Field(description="the tool centre point frame the motions move")
     stand_frame: Name = Field(description="cell frame of the tool's place in the tool stand")
     task_types: list[TaskType] = Field(min_length=1, description="the task types this tool can do")
-    max_opening: float = Field(default=0.1, gt=0, description="finger opening, m")
-    grasp_force: float = Field(default=40.0, gt=0, description="N")
+    max_opening: float = Field(default=0.1, gt=0, le=1, description="finger opening, m")
+    grasp_force: float = Field(default=40.0, gt=0, le=10000, description="N")
 
 
 class Presentation(_Model):

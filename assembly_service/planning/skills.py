@@ -50,21 +50,21 @@ class SkillSelectionRules(_Model):
                                              description="task type -> candidate composed skills")
     composed_skills: dict[str, list[str]] = Field(default_factory=_default_composed,
                                                   description="composed skill -> its motion skills, in order")
-    tight_clearance: float = Field(default=3e-4, ge=0, description="diametral clearance at or below which an "
+    tight_clearance: float = Field(default=3e-4, ge=0, le=0.1, description="diametral clearance at or below which an "
                                    "insertion is force-controlled, m")
-    tight_clearance_ratio: float = Field(default=5e-3, ge=0, description="clearance ratio (D-d)/D at or below "
+    tight_clearance_ratio: float = Field(default=5e-3, ge=0, le=1, description="clearance ratio (D-d)/D at or below "
                                          "which an insertion is force-controlled")
     use_symmetric_moves: bool = True
-    pregrasp_offset: float = Field(default=0.05, gt=0, description="approach distance along the grasp frame's -z, m")
-    postgrasp_offset: float = Field(default=0.05, gt=0, description="lift after grasping, m")
-    prehole_offset: float = Field(default=0.02, gt=0, description="stand-off before the guarded approach, m")
-    retract_offset: float = Field(default=0.05, gt=0, description="retreat after releasing, m")
-    guard_force_threshold: float = Field(default=10.0, gt=0, description="|F| that ends a guarded motion, N")
-    guard_speed: float = Field(default=0.01, gt=0, description="m/s")
-    move_speed: float = Field(default=0.1, gt=0, description="m/s")
-    position_insertion_speed: float = Field(default=0.005, gt=0, description="m/s")
-    dither_frequency: float = Field(default=2.0, gt=0, description="Hz of the dither torques in cylinder_insert")
-    screw_torque_limit: float = Field(default=2.0, gt=0, description="N m")
+    pregrasp_offset: float = Field(default=0.05, gt=0, le=1, description="TCP stand-off back along the grasp approach, m")
+    postgrasp_offset: float = Field(default=0.05, gt=0, le=1, description="lift after grasping, m")
+    prehole_offset: float = Field(default=0.02, gt=0, le=1, description="stand-off before the guarded approach, m")
+    retract_offset: float = Field(default=0.05, gt=0, le=1, description="retreat after releasing, m")
+    guard_force_threshold: float = Field(default=10.0, gt=0, le=1000, description="|F| that ends a guarded motion, N")
+    guard_speed: float = Field(default=0.01, gt=0, le=2, description="m/s")
+    move_speed: float = Field(default=0.1, gt=0, le=2, description="m/s")
+    position_insertion_speed: float = Field(default=0.005, gt=0, le=2, description="m/s")
+    dither_frequency: float = Field(default=2.0, gt=0, le=100, description="Hz of the dither torques in cylinder_insert")
+    screw_torque_limit: float = Field(default=2.0, gt=0, le=100, description="N m")
 
     @model_validator(mode="after")
     def _known(self) -> "SkillSelectionRules":
