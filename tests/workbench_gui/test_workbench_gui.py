@@ -5,7 +5,6 @@ each test checks one part of that report.
 """
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
