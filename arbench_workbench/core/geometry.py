@@ -243,7 +243,6 @@ def _classify_edge(shape, edge, subname, edge_parameter, picked_point) -> Primit
 
 def _classify_face(shape, face, subname, picked_point) -> Primitive:
     surface = face.Surface
-    umin, umax, vmin, vmax = face.ParameterRange
     if isinstance(surface, Part.Plane):
         c = face.CenterOfMass
         u, v = surface.parameter(c)

@@ -57,7 +57,6 @@ class Side:
         self.axis = pl.Rotation.multVec(p.axis) if p.axis is not None else None
         self.origin = pl.multVec(p.center) if p.center is not None else None
         self.normal = pl.Rotation.multVec(p.normal) if p.normal is not None else None
-        self.z = pl.Rotation.multVec(p.pose.Rotation.multVec(Vector(0, 0, 1)))
 
     @property
     def label(self) -> str:
