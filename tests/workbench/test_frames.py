@@ -172,3 +172,18 @@ def test_arc_and_torus_frames(fc, doc):
     t = fc.core.make_feature_frame(ring, "Face1")
     assert t.PrimitiveType == "torus" and json.loads(t.Primitive)["radii"] == [20.0, 5.0]
     assert_pose(fc, t.PoseInPart, (0, 0, 7), z=(0, 0, 1))
+
+
+def test_free_form_edge_frame_is_at_the_picked_point_with_x_along_the_curve(fc, doc):
+    V, Part = fc.V, fc.Part
+    curve = Part.BSplineCurve()
+    curve.interpolate([V(0, 0, 0), V(10, 5, 0), V(20, 0, 0)])
+    closing = Part.LineSegment(V(20, 0, 0), V(0, 0, 0))
+    solid = Part.Face(Part.Wire([curve.toShape(), closing.toShape()])).extrude(V(0, 0, 4))
+    part = add_part(fc, doc, "blob", solid)
+    name = local_name(fc, part, "Edge", lambda e: isinstance(e.Curve, Part.BSplineCurve) and abs(e.CenterOfMass.z) < 1e-9)
+    f = fc.core.make_feature_frame(part, name, picked_point=V(10, 5, 0))
+    assert f.PrimitiveType == "curve"
+    x = f.PoseInPart.Rotation.multVec(V(1, 0, 0))
+    assert_pose(fc, f.PoseInPart, (10, 5, 0), tol=1e-6)
+    assert abs(x.y) < 1e-6 and abs(abs(x.x) - 1) < 1e-6  # the curve's tangent at its apex
