@@ -197,7 +197,8 @@ class CompiledSkill:
             setpoint = _vec(a.setpoint, 6, f"constraint '{c.name}'.admittance.setpoint")
             amp = float(a.dither.amplitude) if a.dither else 0.0
             freq = float(a.dither.frequency) if a.dither else 0.0
-            ff = np.zeros(6) if a.feedforward is None else _vec(a.feedforward, 6, f"constraint '{c.name}'.feedforward")
+            ff = None if a.feedforward is None else _vec(a.feedforward, 6, f"constraint '{c.name}'.feedforward")
+            ff = None if ff is not None and not ff.any() else ff
             self.admittance.append((k, gains, setpoint, amp, 2 * math.pi * freq, ff))
             self._bind_wrench(frame)
         return Task(k, out)
@@ -339,11 +340,12 @@ class CompiledSkill:
                 w_des = self.w_des
                 w_des[:] = setpoint
                 if amp:  # dither: torque setpoints about task x and y, in quadrature
-                    w_des[3] += amp * math.sin(omega * ctx.t)
-                    w_des[4] += amp * math.cos(omega * ctx.t)
+                    w_des[3] = setpoint[3] + amp * math.sin(omega * ctx.t)
+                    w_des[4] = setpoint[4] + amp * math.cos(omega * ctx.t)
                 np.subtract(ctx.w_task, w_des, out=k.target)
                 k.target *= gains
-                k.target += ff
+                if ff is not None:
+                    k.target += ff
             hit = None
             for m, check in self.monitors:
                 if check():

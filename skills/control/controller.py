@@ -38,19 +38,18 @@ class Clik:
         self.lo = self.qp.bounds_lo if self.qp is not None else np.zeros(robot.nq)
         self.hi = self.qp.bounds_hi if self.qp is not None else np.zeros(robot.nq)
         self._kq = np.zeros(robot.nq)
+        self._vlo = -self.v_max
         self._lo0 = limit_gain * (robot.q_min + limit_margin)
         self._hi0 = limit_gain * (robot.q_max - limit_margin)
 
     def bounds(self, q: np.ndarray) -> None:
+        """lo, hi = clip(K_l(q_lim ∓ margin − q), ±v_max): lo ≤ hi always; outside a limit it steers back."""
         kq = self._kq
         np.multiply(q, self.limit_gain, out=kq)
         np.subtract(self._lo0, kq, out=self.lo)
+        np.clip(self.lo, self._vlo, self.v_max, out=self.lo)
         np.subtract(self._hi0, kq, out=self.hi)
-        np.maximum(self.lo, -self.v_max, out=self.lo)
-        np.minimum(self.hi, self.v_max, out=self.hi)
-        if (self.lo > self.hi).any():  # outside the margin (an infeasible start): hold still
-            np.minimum(self.lo, np.maximum(self.hi, 0.0), out=self.lo)
-            np.maximum(self.hi, np.minimum(self.lo, 0.0), out=self.hi)
+        np.clip(self.hi, self._vlo, self.v_max, out=self.hi)
 
     def step(self, q: np.ndarray) -> np.ndarray:
         """q̇ for the current q; outputs must already see robot.update(q) and the frames updated."""

@@ -51,8 +51,9 @@ class MovedFrame:
         self.J = np.zeros((6, robot.nq))
 
     def update(self) -> None:
-        self.T[:] = self.robot.pose(self.fid)
-        self.J[:] = self.robot.jacobian(self.fid)
+        # fresh arrays from Pinocchio each call: rebinding is cheaper than copying (readers use .T/.J)
+        self.T = self.robot.pose(self.fid)
+        self.J = self.robot.jacobian(self.fid)
 
 
 class FramePosition:

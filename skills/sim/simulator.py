@@ -142,7 +142,7 @@ class Simulator:
     def step(self, qd_des: np.ndarray) -> None:
         """Advance one control period with the commanded joint velocity."""
         dt, r = self.cfg.dt, self.robot
-        cmd = np.asarray(qd_des, dtype=float)
+        cmd = qd_des if isinstance(qd_des, np.ndarray) else np.asarray(qd_des, dtype=float)
         if self._delay:
             self._delay.append(cmd.copy())
             cmd = self._delay.popleft()
