@@ -49,42 +49,58 @@ def offset_placement(xyz, rpy_deg) -> "FreeCAD.Placement":
 
 
 class FrameOffsetPanel:
-    """Task panel that edits a frame's Offset (xyz + roll-pitch-yaw, in the frame's own axes) and its
-    AxisLength, previewing every change; OK keeps them as one undo step, Cancel puts the frame back."""
+    """Task panel that edits a frame's Offset (xyz + roll-pitch-yaw, in the frame's own axes), its
+    AxisLength and, on a straight edge, where along the edge it sits; every change is previewed. OK keeps
+    them as one undo step, Cancel puts the frame back."""
 
     FIELDS = ("x", "y", "z", "roll (x)", "pitch (y)", "yaw (z)", "axis length")
 
     def __init__(self, frame):
         self.frame = frame
-        self.original_offset = FreeCAD.Placement(frame.Offset)
-        self.original_length = float(frame.AxisLength)
+        self.original = self.current_values(frame)
         self.form = QtWidgets.QWidget()
         self.form.setObjectName("ARBench_FrameOffsetPanel")
         self.form.setWindowTitle("Frame offset: " + frame.Label)
         layout = QtWidgets.QFormLayout(self.form)
-        base = self.original_offset.Base
-        self.xyz = [_spin(-1e5, 1e5, v, 3, " mm") for v in (base.x, base.y, base.z)]
-        self.rpy = [_spin(-360.0, 360.0, v, 3, " °") for v in rpy_of(self.original_offset)]
-        self.axis_length = _spin(0.1, 1e4, self.original_length, 2, " mm")
-        for label, box in zip(self.FIELDS, self.xyz + self.rpy + [self.axis_length]):
+        offset = self.original["Offset"]
+        self.xyz = [_spin(-1e5, 1e5, v, 3, " mm") for v in (offset.Base.x, offset.Base.y, offset.Base.z)]
+        self.rpy = [_spin(-360.0, 360.0, v, 3, " °") for v in rpy_of(offset)]
+        self.axis_length = _spin(0.1, 1e4, self.original["AxisLength"], 2, " mm")
+        rows = list(zip(self.FIELDS, self.xyz + self.rpy + [self.axis_length]))
+        self.along_edge = None
+        if "EdgeParameter" in self.original:
+            self.along_edge = _spin(0.0, 1.0, self.original["EdgeParameter"], 3, "")
+            self.along_edge.setSingleStep(0.05)
+            rows.append(("along the edge (0..1)", self.along_edge))
+        for label, box in rows:
             layout.addRow(label, box)
             box.valueChanged.connect(self.preview)
         self.message = QtWidgets.QLabel()
         self.message.setWordWrap(True)
         layout.addRow(self.message)
 
-    def apply(self, offset, axis_length) -> None:
-        self.frame.Offset = offset
-        self.frame.AxisLength = axis_length
-        self.frame.Document.recompute()
+    @staticmethod
+    def current_values(frame) -> dict:
+        values = {"Offset": FreeCAD.Placement(frame.Offset), "AxisLength": float(frame.AxisLength)}
+        if getattr(frame, "PrimitiveType", "") == "line":  # the rules put it at this fraction of the edge
+            values["EdgeParameter"] = float(frame.EdgeParameter)
+        return values
 
-    def typed(self):
-        return (offset_placement([b.value() for b in self.xyz], [b.value() for b in self.rpy]),
-                self.axis_length.value())
+    def typed(self) -> dict:
+        values = {"Offset": offset_placement([b.value() for b in self.xyz], [b.value() for b in self.rpy]),
+                  "AxisLength": self.axis_length.value()}
+        if self.along_edge is not None:
+            values["EdgeParameter"] = self.along_edge.value()
+        return values
+
+    def apply(self, values: dict) -> None:
+        for prop, value in values.items():
+            setattr(self.frame, prop, value)
+        self.frame.Document.recompute()
 
     def preview(self, *_):
         try:
-            self.apply(*self.typed())
+            self.apply(self.typed())
             self.message.setText("")
         except Exception as exc:  # shown in the panel while the user types; OK reports it properly
             self.message.setText(str(exc))
@@ -96,9 +112,9 @@ class FrameOffsetPanel:
         doc = self.frame.Document
         typed = self.typed()
         try:
-            self.apply(self.original_offset, self.original_length)
+            self.apply(self.original)
             doc.openTransaction("Frame offset")
-            self.apply(*typed)
+            self.apply(typed)
         except Exception as exc:
             doc.abortTransaction()
             report_error("frame offset", exc)
@@ -109,7 +125,7 @@ class FrameOffsetPanel:
 
     def reject(self):
         try:
-            self.apply(self.original_offset, self.original_length)
+            self.apply(self.original)
         except Exception as exc:
             report_error("frame offset", exc)
         self._close()

@@ -276,6 +276,15 @@ def test_place_task_through_the_gui(gui):
     assert place["icons"][0].endswith("PlaceTask.svg")
 
 
+def test_a_frame_slides_along_a_straight_edge_in_the_panel(gui):
+    edge = steps(gui, "frame_along_a_straight_edge")
+    assert edge["primitive"] == "line" and edge["fields"] == 8
+    assert edge["at_half"] == pytest.approx([2.0, 35.0, 23.0], abs=1e-6)  # the cap's 6 mm vertical edge
+    assert edge["edge_parameter"] == pytest.approx(0.25)
+    assert edge["at_quarter"][:2] == pytest.approx([2.0, 35.0], abs=1e-6)
+    assert edge["at_quarter"][2] in (pytest.approx(21.5, abs=1e-6), pytest.approx(24.5, abs=1e-6))
+
+
 def test_cancelling_the_offset_panel_restores_the_frame(gui):
     edit = steps(gui, "edit_frame_and_cancel")
     assert edit["during"] != pytest.approx(edit["before"]["base"])  # the preview moved it
