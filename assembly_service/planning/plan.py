@@ -14,7 +14,7 @@ from assembly_service.planning.parameters import ApplicationParameters, applicat
 from assembly_service.planning.precedence import PrecedenceGraph
 from assembly_service.planning.process import ProcessParameters, insertion_process_parameters
 from assembly_service.planning.sequence import SequenceChoice, choose_sequence
-from assembly_service.planning.skills import SkillChoice, SkillSelectionRules, select_skill
+from assembly_service.planning.skills import COMPOSED_SKILLS, SkillChoice, SkillSelectionRules, select_skill
 from assembly_service.planning.steps import Step, task_steps, tool_change_steps
 
 SCHEMA_VERSION = "1.0"
@@ -94,14 +94,14 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
         steps += task_steps(choice, app, process, cell, rules, grasp_in_part(pkg, app.grasp_frame))
         entries.append(PlanEntry(index=i, task=name, type=task.type, moving_part=task.moving_part,
                                  fixed_part=task.fixed_part, tool=tools[name], tool_change=change, skill=choice.skill,
-                                 atomic_skills=_atomic(rules.composed_skills[choice.skill], choice.symmetric_moves),
+                                 atomic_skills=_atomic(COMPOSED_SKILLS[choice.skill], choice.symmetric_moves),
                                  selection=choice,
                                  application_parameters=app, process_parameters=process, steps=steps))
     return Plan(assembly=pkg.name, cell=cell, rules=rules, sequence=seq.order, sequence_choice=seq,
                 feasible_sequences=precedence.feasible_sequences, entries=entries, warnings=warnings)
 
 
-def _atomic(skills: list[str], symmetric: bool) -> list[str]:
+def _atomic(skills: tuple[str, ...], symmetric: bool) -> list[str]:
     """The composed skill's atoms; its approach move is the symmetric variant for a symmetric part."""
     out = list(skills)
     if symmetric and out and out[0] == "move_cartesian":

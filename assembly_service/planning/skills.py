@@ -33,13 +33,14 @@ def _default_candidates() -> dict[str, list[str]]:
             "screw": ["grasp_and_screw"]}
 
 
-def _default_composed() -> dict[str, list[str]]:
-    return {
-        "grasp_and_insert": ["move_cartesian", "guarded_cartesian", "cylinder_insert"],
-        "grasp_and_insert_position": ["move_cartesian", "guarded_cartesian", "move_cartesian"],
-        "grasp_and_place": ["move_cartesian", "guarded_cartesian"],
-        "grasp_and_screw": ["move_cartesian", "guarded_cartesian", "screw_insert"],
-    }
+# The composed skills the planner can lay out as steps (paper 4, Table I, plus the position and screw
+# variants), with their motion skills in order. Fixed: the step builder implements exactly these.
+COMPOSED_SKILLS: dict[str, tuple[str, ...]] = {
+    "grasp_and_insert": ("move_cartesian", "guarded_cartesian", "cylinder_insert"),
+    "grasp_and_insert_position": ("move_cartesian", "guarded_cartesian", "move_cartesian"),
+    "grasp_and_place": ("move_cartesian", "guarded_cartesian"),
+    "grasp_and_screw": ("move_cartesian", "guarded_cartesian", "screw_insert"),
+}
 
 
 class SkillSelectionRules(_Model):
@@ -47,9 +48,8 @@ class SkillSelectionRules(_Model):
 
     schema_version: Literal["1.0"] = SCHEMA_VERSION
     candidates: dict[str, list[str]] = Field(default_factory=_default_candidates,
-                                             description="task type -> candidate composed skills")
-    composed_skills: dict[str, list[str]] = Field(default_factory=_default_composed,
-                                                  description="composed skill -> its motion skills, in order")
+                                             description="task type -> candidate composed skills; a rule may only "
+                                                         "choose a candidate")
     tight_clearance: float = Field(default=3e-4, ge=0, le=0.1, description="diametral clearance at or below which an "
                                    "insertion is force-controlled, m")
     tight_clearance_ratio: float = Field(default=5e-3, ge=0, le=1, description="clearance ratio (D-d)/D at or below "
@@ -70,12 +70,8 @@ class SkillSelectionRules(_Model):
     def _known(self) -> "SkillSelectionRules":
         for ttype, names in self.candidates.items():
             for n in names:
-                if n not in self.composed_skills:
-                    raise ValueError(f"candidates['{ttype}']: '{n}' is not a composed skill")
-        for name, atoms in self.composed_skills.items():
-            for a in atoms:
-                if a not in ATOMIC_SKILLS:
-                    raise ValueError(f"composed_skills['{name}']: '{a}' is not an atomic skill {list(ATOMIC_SKILLS)}")
+                if n not in COMPOSED_SKILLS:
+                    raise ValueError(f"candidates['{ttype}']: '{n}' is not a composed skill {list(COMPOSED_SKILLS)}")
         return self
 
 

@@ -209,11 +209,22 @@ def test_cell_rejects_unknown_frames():
         CellConfig.model_validate(doc)
 
 
-def test_rules_reject_unknown_skills():
-    with pytest.raises(ValueError, match="not an atomic skill"):
-        SkillSelectionRules(composed_skills={"grasp_and_insert": ["teleport"]}, candidates={"insert": ["grasp_and_insert"]})
+def test_rules_reject_unknown_skills_and_atoms_are_known():
+    from assembly_service.planning.skills import COMPOSED_SKILLS
+
     with pytest.raises(ValueError, match="is not a composed skill"):
         SkillSelectionRules(candidates={"insert": ["grasp_and_wiggle"]})
+    assert all(a in ATOMIC_SKILLS for atoms in COMPOSED_SKILLS.values() for a in atoms)
+
+
+def test_candidates_restrict_what_the_rules_may_choose(compressor):
+    pkg, meshes = compressor
+    rules = SkillSelectionRules(candidates={"insert": ["grasp_and_insert_position"], "place": ["grasp_and_place"]})
+    with pytest.raises(PlanningError, match="'grasp_and_insert', which is not among the candidates"):
+        make_plan(pkg, meshes, precedence_graph(pkg, meshes), rules=rules)
+    with pytest.raises(PlanningError, match="no candidate composed skills for type 'place'"):
+        make_plan(pkg, meshes, precedence_graph(pkg, meshes),
+                  rules=SkillSelectionRules(candidates={"insert": ["grasp_and_insert"]}))
 
 
 def test_precedence_of_another_assembly_is_refused(compressor):
