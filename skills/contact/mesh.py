@@ -32,8 +32,10 @@ class MeshBody:
         lo, hi = mesh.bounds
         self._corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
         self._center = ((lo + hi) / 2).tolist()
+        self._half = ((hi - lo) / 2).tolist()
         self.radius = float(np.linalg.norm(hi - lo) / 2)  # bounding sphere about the box centre
         self.T = np.eye(4)
+        self._rows = self.T.tolist()
         self.aabb = (lo.tolist(), hi.tolist())
         self._synced = True
 
@@ -49,6 +51,7 @@ class MeshBody:
     def set_pose(self, T: np.ndarray, lazy: bool = False) -> None:
         """Move the body; `lazy` defers the FCL transform and the box until they are needed."""
         self.T = np.array(T, dtype=float)
+        self._rows = self.T.tolist()
         self._synced = False
         if not lazy:
             self.sync()
@@ -62,9 +65,25 @@ class MeshBody:
 
     def sphere(self) -> tuple[float, float, float, float]:
         """World centre and radius of the bounding sphere."""
-        T, (cx, cy, cz) = self.T, self._center
-        return (T[0, 0] * cx + T[0, 1] * cy + T[0, 2] * cz + T[0, 3], T[1, 0] * cx + T[1, 1] * cy + T[1, 2] * cz + T[1, 3],
-                T[2, 0] * cx + T[2, 1] * cy + T[2, 2] * cz + T[2, 3], self.radius)
+        (a, b, c), (cx, cy, cz) = self._rows[:3], self._center
+        return (a[0] * cx + a[1] * cy + a[2] * cz + a[3], b[0] * cx + b[1] * cy + b[2] * cz + b[3],
+                c[0] * cx + c[1] * cy + c[2] * cz + c[3], self.radius)
+
+    def world_box(self) -> tuple[list[float], list[float]]:
+        """The world-axis box around the local bounding box at the current pose (no FCL sync needed)."""
+        (cx, cy, cz), (hx, hy, hz) = self._center, self._half
+        lo, hi = [0.0] * 3, [0.0] * 3
+        for i in range(3):
+            r0, r1, r2, t = self._rows[i]
+            c = r0 * cx + r1 * cy + r2 * cz + t
+            e = abs(r0) * hx + abs(r1) * hy + abs(r2) * hz
+            lo[i], hi[i] = c - e, c + e
+        return lo, hi
+
+    def overlaps(self, box: tuple[list[float], list[float]], margin: float) -> bool:
+        """Whether a world box comes within `margin` of this body's (synced) box."""
+        (alo, ahi), (blo, bhi) = self.aabb, box
+        return all(alo[i] - margin <= bhi[i] and blo[i] - margin <= ahi[i] for i in range(3))
 
     def near_sphere(self, sphere: tuple[float, float, float, float], margin: float) -> bool:
         """Whether a sphere comes within `margin` of this body's (synced) box."""

@@ -106,9 +106,12 @@ class ContactModel:
         body = self._bodies.get(held)
         if body is not None:
             body.set_pose(T_world_held, lazy=True)
-            sphere = body.sphere()
+            sphere, box = body.sphere(), None
             for name, other_body in self._bodies.items():
                 if name == held or name in analytic or not other_body.near_sphere(sphere, self.mesh_margin):
+                    continue
+                box = box or body.world_box()
+                if not other_body.overlaps(box, self.mesh_margin):
                     continue
                 c = mesh_contact(body, other_body, self.params.max_contacts)
                 if c is not None:
@@ -125,7 +128,7 @@ class ContactModel:
             self._anchors.clear()
             return ContactResult(wrench=np.zeros(6))
         T = np.asarray(T_world_held, dtype=float)
-        ox, oy, oz = T[0, 3], T[1, 3], T[2, 3]
+        ox, oy, oz = T[:3, 3].tolist()
         vx, vy, vz, wx, wy, wz = twist_world.tolist() if isinstance(twist_world, np.ndarray) else map(float, twist_world)
         fx = fy = fz = tx = ty = tz = 0.0
         contacts: list[Contact] = []
