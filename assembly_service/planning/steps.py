@@ -12,6 +12,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from assembly_service.planning.cell import CellConfig
+from assembly_service.planning.errors import PlanningError
 from assembly_service.planning.parameters import ApplicationParameters
 from assembly_service.planning.process import ProcessParameters
 from assembly_service.planning.skills import SkillChoice, SkillSelectionRules
@@ -79,7 +80,8 @@ def task_steps(choice: SkillChoice, app: ApplicationParameters, process: Process
                          "force_threshold": app.guard_force_threshold, "max_travel": app.guard_max_travel}),
     ]
     if choice.skill == "grasp_and_insert":
-        assert process is not None
+        if process is None:
+            raise PlanningError(f"grasp_and_insert for '{app.task_frame}' needs process parameters")
         steps.append(Step(skill="cylinder_insert", kind="atomic", purpose="force-controlled insertion",
                           parameters={"task_frame": app.task_frame, "relative_to": app.fixed_frame,
                                       "direction": app.direction_in_fixed_frame,
