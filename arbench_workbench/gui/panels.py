@@ -152,6 +152,12 @@ def run_dialog(dialog) -> int:
     return run()
 
 
+def accepted(dialog) -> bool:
+    """Run a QDialog; True when the user accepted it. (QDialog.Accepted is 1; PySide6 returns a plain int
+    where its enum may not compare equal to one.)"""
+    return int(run_dialog(dialog)) == 1
+
+
 class _Dialog(QtWidgets.QDialog):
     def __init__(self, name: str, title: str):
         super().__init__(_main_window())
@@ -182,7 +188,7 @@ class PitchDialog(_Dialog):
 
     def ask(self):
         """(True, pitch in mm or None for ISO coarse), or (False, None) when cancelled."""
-        if run_dialog(self) != QtWidgets.QDialog.Accepted:
+        if not accepted(self):
             return False, None
         value = self.pitch.value()
         return True, (None if value <= self.ISO_COARSE else value)
@@ -223,7 +229,7 @@ class SymmetryDialog(_Dialog):
 
     def ask(self):
         """(kind, frame, order or None), or None when cancelled."""
-        if run_dialog(self) != QtWidgets.QDialog.Accepted:
+        if not accepted(self):
             return None
         frame = self.frames[self.frame.currentIndex()]
         order = self.order.value() if self.kind_key() == "n_fold" else None
@@ -292,7 +298,7 @@ class SuggestionsDialog(_Dialog):
 
     def ask(self):
         """The ticked suggestions, or None when cancelled."""
-        return self.chosen() if run_dialog(self) == QtWidgets.QDialog.Accepted else None
+        return self.chosen() if accepted(self) else None
 
 
 def ask_export_target(document_name: str):
