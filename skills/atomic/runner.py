@@ -152,6 +152,7 @@ class CompiledSkill:
     def _frame(self, name: str) -> MovedFrame:
         if name not in self.frames:
             f = self.runner.moved_frame(name)
+            self.robot.update(self.sim.q)  # attaching a new frame rebuilds the Pinocchio data
             f.update()
             self.frames[name] = f
             self.start_poses[name] = f.T.copy()  # depth and travel count from the skill's start

@@ -186,3 +186,12 @@ def test_a_run_is_deterministic_for_a_seed(cell):
     a, b, c = run(1), run(1), run(2)
     assert np.array_equal(a, b)
     assert not np.array_equal(a, c)
+
+
+def test_a_held_part_frame_used_first_time_starts_from_its_true_pose(cell):
+    """@start of a held-part frame that the model has not seen before is where that frame really is."""
+    cs = make_cell_sim(cell)
+    task = cell.insert_for("small_rotor")
+    assert run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame))[-1].ok
+    hold = cs.runner.run(L.move_cartesian("@start", frame=task.task_frame, timeout=0.5, name="hold"))
+    assert (hold.event, hold.outcome) == ("reached", "success") and hold.t < 0.01
