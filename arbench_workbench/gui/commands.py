@@ -199,8 +199,8 @@ class SymmetryCommand(_Command):
     name = "ARBench_Symmetry"
     icon = "Symmetry"
     menu_text = "Symmetry"
-    tooltip = ("Say how the selected part is symmetric (axisymmetric, or n-fold) about the z axis of one of "
-               "its feature frames, so the planner may turn it freely about that axis")
+    tooltip = ("Say how the selected part is symmetric (axisymmetric, or n-fold) about the z axis of its "
+               "part frame or of one of its feature frames, so the planner may turn it freely about that axis")
 
     def fits(self, picks):
         return selection.part_and_optional_frame(picks) is not None
@@ -212,12 +212,7 @@ class SymmetryCommand(_Command):
         if found is None:
             raise ValueError("select one part, and optionally one of its frames")
         part, frame = found
-        # the axis is a feature frame's z: the package exports symmetry only about a feature frame
-        frames = frames_of(doc, part, selection.OFFSET_FRAME_KINDS)
-        if not frames:
-            raise ValueError("'{}' has no feature frame: add one whose z is the symmetry axis (e.g. on its "
-                             "cylindrical face), then set the symmetry".format(part.Label))
-        answer = SymmetryDialog(part, frames, chosen=frame).ask()
+        answer = SymmetryDialog(part, frames_of(doc, part, selection.OFFSET_FRAME_KINDS), chosen=frame).ask()
         if answer is None:
             return None
         kind, frame, order = answer

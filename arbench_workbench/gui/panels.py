@@ -194,6 +194,9 @@ class PitchDialog(_Dialog):
         return True, (None if value <= self.ISO_COARSE else value)
 
 
+PART_FRAME_CHOICE = "(the part frame)"
+
+
 class SymmetryDialog(_Dialog):
     """Asks the kind of symmetry (axisymmetric or n-fold), its order, and the frame whose z is the axis."""
 
@@ -209,9 +212,9 @@ class SymmetryDialog(_Dialog):
         self.order.setRange(2, 360)
         self.order.setValue(2)
         self.frame = QtWidgets.QComboBox()
-        self.frames = list(frames)
+        self.frames = [None] + list(frames)  # None: the part frame
         for f in self.frames:
-            self.frame.addItem(f.Label, f.Name)
+            self.frame.addItem(PART_FRAME_CHOICE if f is None else f.Label)
         if chosen is not None and chosen in self.frames:
             self.frame.setCurrentIndex(self.frames.index(chosen))
         self.kind.currentIndexChanged.connect(lambda *_: self.order.setEnabled(self.kind_key() == "n_fold"))
@@ -228,7 +231,7 @@ class SymmetryDialog(_Dialog):
         return self.KINDS[self.kind.currentIndex()][0]
 
     def ask(self):
-        """(kind, frame, order or None), or None when cancelled."""
+        """(kind, frame or None for the part frame, order or None), or None when cancelled."""
         if not accepted(self):
             return None
         frame = self.frames[self.frame.currentIndex()]

@@ -167,7 +167,7 @@ def test_symmetry_through_its_dialog(gui):
     sym = steps(gui, "symmetry_through_gui")
     assert sym["dialog"] == "ARBench_SymmetryDialog"
     assert sym["symmetry"] == {"kind": "n_fold", "order": 4, "part": "Peg", "frame": "Peg_Face2"}
-    assert "Peg_frame" not in sym["frame_choices"] and "Peg_Face2" in sym["frame_choices"]
+    assert sym["frame_choices"][0] == "(the part frame)" and "Peg_Face2" in sym["frame_choices"]
     assert [m["view_provider"] for m in sym["made"]] == ["ViewProviderSymmetry"]
 
 
