@@ -229,15 +229,19 @@ class CompiledSkill:
         def armed() -> bool:
             return ctx.t - t0 >= after
 
-        def advance() -> float:
-            d = frame.T[:3, 3] - start[:3, 3]
-            return float(d @ start[:3, 2])
+        z0 = start[:3, 2].copy()
+        s0 = float(start[:3, 3] @ z0)
+
+        def advance() -> float:  # along the start z, from the start
+            return float(frame.T[:3, 3] @ z0) - s0
 
         if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth"):
             G = self.runner.goal_matrix(m.goal, frame)  # a hole frame, z out of the hole
+            gz = G[:3, 2].copy()
+            g0 = float(G[:3, 3] @ gz)
 
             def depth() -> float:  # below the goal's origin, along −z_goal
-                return float((G[:3, 3] - frame.T[:3, 3]) @ G[:3, 2])
+                return g0 - float(frame.T[:3, 3] @ gz)
         else:
             depth = advance
 

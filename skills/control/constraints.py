@@ -58,10 +58,12 @@ class Constraint:
         if self.kind is Kind.EQUALITY:
             np.multiply(-k, self.e, out=self.lo)
             self.lo -= self.de_dt
-            self.hi[:] = self.lo
+            if self.hi is not self.lo:
+                self.hi[:] = self.lo
         elif self.kind is Kind.VELOCITY_EQUALITY:
             np.subtract(self.target, self.de_dt, out=self.lo)
-            self.hi[:] = self.lo
+            if self.hi is not self.lo:
+                self.hi[:] = self.lo
         elif self.kind is Kind.SET:
             np.multiply(k, self.lower - self.e, out=self.lo)
             np.multiply(k, self.upper - self.e, out=self.hi)

@@ -37,7 +37,7 @@ class RobotModel:
         self.tcp = self.frame_id(U.TCP_FRAME)
         self.flange = self.frame_id(U.FLANGE_FRAME)
         self.ft_sensor = self.frame_id(U.FT_SENSOR_FRAME)
-        self._q = np.full(self.nq, np.nan)  # q of the last update (its results are reused at the same q)
+        self._q_key = b""  # q of the last update, as bytes (its results are reused at the same q)
 
     @property
     def nq(self) -> int:
@@ -60,16 +60,17 @@ class RobotModel:
             return fid
         fid = self.model.addFrame(pin.Frame(name, parent_frame.parentJoint, parent, placement, pin.FrameType.OP_FRAME))
         self.data = self.model.createData()
-        self._q[:] = np.nan
+        self._q_key = b""
         return fid
 
     def update(self, q: np.ndarray) -> None:
         """Forward kinematics and joint Jacobians at q, in place; a no-op at the q of the last update,
         so the simulator and the controller sharing one model compute them once per step."""
-        if np.array_equal(q, self._q):
+        key = q.tobytes()  # cheaper than np.array_equal for 7 values
+        if key == self._q_key:
             return
         pin.computeJointJacobians(self.model, self.data, q)
-        self._q[:] = q
+        self._q_key = key
 
     def pose(self, fid: int) -> np.ndarray:
         """4x4 base-relative pose of a frame after `update` (a fresh array)."""
