@@ -230,6 +230,26 @@ def frames_of(doc, part, kinds=selection.FRAME_KINDS) -> list:
     return frames
 
 
+class TaskOrderCommand(_Command):
+    name = "ARBench_TaskOrder"
+    icon = "TaskOrder"
+    menu_text = "Task order"
+    tooltip = ("Require that the first selected task is done before the second (a user precedence, "
+               "kept in the assembly package beside the planner's own)")
+
+    def fits(self, picks):
+        return selection.two_tasks(picks) is not None
+
+    def run(self, doc, picks):
+        pair = selection.two_tasks(picks)
+        if pair is None:
+            raise ValueError("select the task that comes first, then the task that comes after it")
+        before, after = pair
+        _core().set_precedence(before, after)
+        FreeCAD.Console.PrintMessage("ARBench: '{}' before '{}'\n".format(before.Label, after.Label))
+        return None
+
+
 class EditFrameCommand(_Command):
     name = "ARBench_EditFrame"
     icon = "EditFrame"
@@ -331,7 +351,7 @@ class SuggestTasksCommand(_Command):
 
 
 ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,
-                     InsertTaskCommand, PlaceTaskCommand, ScrewTaskCommand, SymmetryCommand)
+                     InsertTaskCommand, PlaceTaskCommand, ScrewTaskCommand, TaskOrderCommand, SymmetryCommand)
 PACKAGE_COMMANDS = (SuggestTasksCommand, ValidateCommand, ExportCommand)
 ALL_COMMANDS = ANNOTATE_COMMANDS + PACKAGE_COMMANDS
 

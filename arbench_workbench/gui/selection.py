@@ -127,3 +127,11 @@ def one_frame(picks: list[Pick], kinds=OFFSET_FRAME_KINDS):
         return None
     (obj,) = objects.values()
     return obj if annotation_kind(obj) in kinds else None
+
+
+def two_tasks(picks: list[Pick]):
+    """(first, second) when exactly two different tasks are picked, in picking order, or None."""
+    objects = list({_key(p.obj): p.obj for p in picks}.values())
+    if len(objects) != 2 or len(picks) != 2:
+        return None
+    return tuple(objects) if all(annotation_kind(o) == "task" for o in objects) else None

@@ -16,7 +16,8 @@ from tests.workbench_gui.runner import build_compressor, run_gui_macro
 pytestmark = pytest.mark.freecad
 
 SELECTION_COMMANDS = ["ARBench_PartFrame", "ARBench_FeatureFrame", "ARBench_GraspFrame", "ARBench_EditFrame",
-                      "ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask", "ARBench_Symmetry"]
+                      "ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask", "ARBench_TaskOrder",
+                      "ARBench_Symmetry"]
 DOCUMENT_COMMANDS = ["ARBench_SuggestTasks", "ARBench_Validate", "ARBench_Export"]
 ALL_COMMANDS = SELECTION_COMMANDS + DOCUMENT_COMMANDS
 TASKS = ["ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask"]
@@ -283,6 +284,12 @@ def test_a_frame_slides_along_a_straight_edge_in_the_panel(gui):
     assert edge["edge_parameter"] == pytest.approx(0.25)
     assert edge["at_quarter"][:2] == pytest.approx([2.0, 35.0], abs=1e-6)
     assert edge["at_quarter"][2] in (pytest.approx(21.5, abs=1e-6), pytest.approx(24.5, abs=1e-6))
+
+
+def test_task_order_through_the_gui(gui):
+    order = steps(gui, "task_order_through_gui")
+    expect(order["states"], ["ARBench_TaskOrder"] + DOCUMENT_COMMANDS)
+    assert order["after_of_second"] == ["insert_Peg"] and order["after_of_first"] == []
 
 
 def test_cancelling_the_offset_panel_restores_the_frame(gui):
