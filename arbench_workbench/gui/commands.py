@@ -129,7 +129,8 @@ class GraspFrameCommand(_Command):
     name = "ARBench_GraspFrame"
     icon = "GraspFrame"
     menu_text = "Grasp frame"
-    tooltip = "Mark where the gripper takes the part: a grasp frame on the selected face, edge or vertex, approaching along its z"
+    tooltip = ("Mark where the gripper takes the part: a grasp frame on the selected face, edge or vertex; the "
+               "gripper comes in along the frame's -z (its Approach property)")
 
     def fits(self, picks):
         return selection.one_element(picks) is not None
