@@ -127,8 +127,7 @@ def insert_pairs(cell: Cell) -> list:
 
     return [PegInHole.from_diameters(t.part, t.task_frame, t.hole_part, t.hole_frame, peg_diameter=t.peg_diameter,
                                      hole_diameter=t.hole_diameter, hole_depth=t.depth, peg_chamfer=t.peg_chamfer,
-                                     # a sharp bore edge as a 0.05 mm chamfer: PegInHole needs non-degenerate segments
-                                     hole_chamfer=max(t.hole_chamfer, 5e-5), peg_length=t.depth, top_face_width=0.04)
+                                     hole_chamfer=t.hole_chamfer, peg_length=t.depth, top_face_width=0.04)
             for t in cell.inserts.values()]
 
 
