@@ -15,7 +15,8 @@ Frames: the peg frame sits at the centre of the tip face with z along the axis, 
 (the insertion direction; a frame elsewhere on the axis gives `tip_offset`, the distance from
 its origin to the tip face along that z, e.g. peg_chamfer for a frame at the top of the tip
 chamfer); the hole frame sits at the centre of the mouth (the top face plane)
-with z along the axis, out of the hole; the part around the bore is modelled as a ring block
+with z along the axis, out of the hole (`through=True`: a through hole in a plate `hole_depth`
+thick, with no bottom); the part around the bore is modelled as a ring block
 `top_face_width` wide (default: the hole radius) reaching as far below the bottom, so parts
 beside it are not inside it. `peg_z_out_of_tip=False` / `hole_z_out_of_hole=False`
 take frames whose z points the other way.
@@ -33,10 +34,10 @@ from .frames import FLIP_Z, frame_in_part, invert
 from .raw import RawContact
 
 _EPS = 1e-12
-_BOTTOM, _WALL, _CHAMFER, _TOP, _OUTER, _BASE = 0, 1, 2, 3, 4, 5  # hole profile segments
-_TIP, _PEG_CHAMFER, _SIDE, _PEG_TOP = 0, 1, 2, 3                   # peg profile segments
-_HOLE_NAMES = ("bottom", "wall", "chamfer", "top_face", "outer_wall", "base")
-_HOLE_FACES = (_BOTTOM, _TOP, _BASE)
+_BOTTOM, _WALL, _CHAMFER, _TOP, _OUTER, _BASE, _UNDERSIDE = range(7)  # hole profile features
+_TIP, _PEG_CHAMFER, _SIDE, _PEG_TOP = 0, 1, 2, 3                       # peg profile segments
+_HOLE_NAMES = ("bottom", "wall", "chamfer", "top_face", "outer_wall", "base", "underside")
+_HOLE_FACES = (_BOTTOM, _TOP, _BASE, _UNDERSIDE)
 _PEG_NAMES = ("tip_face", "peg_chamfer", "peg_side", "peg_top")
 
 
@@ -49,8 +50,8 @@ class PegInHole:
                  peg_radius: float, hole_radius: float, hole_depth: float,
                  peg_chamfer: float = 0.0, hole_chamfer: float = 0.0, peg_length: float | None = None,
                  peg_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True,
-                 tip_offset: float = 0.0, face_points: int = 8, top_face_width: float | None = None,
-                 name: str | None = None) -> None:
+                 tip_offset: float = 0.0, through: bool = False, face_points: int = 8,
+                 top_face_width: float | None = None, name: str | None = None) -> None:
         self.name = name or f"{peg_part}_in_{hole_part}"
         checks = {"peg_radius": peg_radius, "hole_radius": hole_radius, "hole_depth": hole_depth}
         for field, value in checks.items():
@@ -71,6 +72,7 @@ class PegInHole:
         self.peg_z_out_of_tip, self.hole_z_out_of_hole = peg_z_out_of_tip, hole_z_out_of_hole
         self._flip_peg, self._flip_hole = not peg_z_out_of_tip, not hole_z_out_of_hole
         self.tip_offset = float(tip_offset)
+        self.through = bool(through)
         width = self.hole_radius if top_face_width is None else float(top_face_width)
         if not width > 0:
             raise ContactError(f"{self.name}: top_face_width must be > 0 (got {top_face_width})")
@@ -95,9 +97,15 @@ class PegInHole:
         # (rho, z) in the hole frame: bottom, wall, chamfer, top face, then the block's outer wall and base
         # (the block around the bore is a ring top_face_width wide and as deep again below the bottom).
         Ro, W = R + ch, top_face_width
-        self._hole_segments = _segments([(0.0, -H), (R, -H), (R, -ch), (Ro, 0.0), (Ro + W, 0.0), (Ro + W, -H - W),
-                                         (0.0, -H - W)])
-        self._block = (Ro + W, -H - W)
+        if self.through:  # a plate H thick: wall, chamfer, top face, outer wall, underside
+            self._hole_segments = _segments([(R, -H), (R, -ch), (Ro, 0.0), (Ro + W, 0.0), (Ro + W, -H), (R, -H)])
+            self._hole_labels = (_WALL, _CHAMFER, _TOP, _OUTER, _UNDERSIDE)
+            self._block = (Ro + W, -H)
+        else:
+            self._hole_segments = _segments([(0.0, -H), (R, -H), (R, -ch), (Ro, 0.0), (Ro + W, 0.0),
+                                             (Ro + W, -H - W), (0.0, -H - W)])
+            self._hole_labels = (_BOTTOM, _WALL, _CHAMFER, _TOP, _OUTER, _BASE)
+            self._block = (Ro + W, -H - W)
         # (rho', s) in the peg frame, s from the tip into the peg: tip face, chamfer, side, top.
         self._peg_segments = _segments([(0.0, 0.0), (r - cp, 0.0), (r, cp), (r, L), (0.0, L)])
         self._peg_stations = [(0.0, r - cp), (cp, r), (L, r)] if cp > 0 else [(0.0, r), (L, r)]
@@ -155,7 +163,10 @@ class PegInHole:
             free = R if z <= -ch else R + (z + ch)
             if rho <= free:
                 return None
-        return _nearest(self._hole_segments, rho, z)
+        elif self.through:
+            return None
+        sg, d, qx, qy = _nearest(self._hole_segments, rho, z)
+        return self._hole_labels[sg], d, qx, qy
 
     def _peg_sdf(self, rho: float, s: float) -> tuple[int, float, float, float] | None:
         """For a point (rho, s) inside the peg (peg frame): (segment, depth, closest rho, closest s)."""
@@ -242,7 +253,7 @@ class PegInHole:
         # 3) the tip face against the bottom, sampled around the tip rim.
         rt = self.r_tip
         lowest = pz - rt * math.sqrt(max(0.0, 1.0 - bz * bz))
-        if lowest < -self.hole_depth + 1e-3:
+        if not self.through and lowest < -self.hole_depth + 1e-3:
             e1x, e1y, e1z, e2x, e2y, e2z = M[0][0], M[1][0], M[2][0], M[0][1], M[1][1], M[2][1]
             scale = self._face_scale
             for i, (c, s_) in enumerate(self._face_dirs):

@@ -222,3 +222,40 @@ def screw_world(directory: Path, sections: int = 64) -> WorldModel:
                       frames=[WorldFrame(name="screw_tip", pose=Pose(xyz=[0.0, 0.0, 0.0], wxyz=DOWN))]),
         ],
     )
+
+
+# --- a plate with a chamfered through hole, lowered over a fixed pin (a held hole) -----------------
+PIN = dict(radius=0.012, hole_radius=0.0121, chamfer=0.001, plate=0.02, length=0.06)
+
+
+def pin_and_plate(directory: Path, sections: int = 128) -> WorldModel:
+    """A fixed pin standing on the world origin (tip up at z = 0.06) and a 20 mm plate above it
+    with a chamfered through hole; frames `pin_tip` (z up, out of the tip) and `plate_hole` (at
+    the plate's underside, z down: out of the hole towards the pin)."""
+    directory.mkdir(parents=True, exist_ok=True)
+    r, R, c, t, L = PIN["radius"], PIN["hole_radius"], PIN["chamfer"], PIN["plate"], PIN["length"]
+    pin = trimesh.creation.revolve(np.array([(0.0, 0.0), (r, 0.0), (r, L - c), (r - c, L), (0.0, L)]), sections=sections)
+    plate = trimesh.creation.box(extents=(0.08, 0.08, t), transform=trimesh.transformations.translation_matrix((0, 0, t / 2)))
+    # the hole: chamfered at the underside (z = 0), where the pin enters
+    cavity = trimesh.creation.revolve(np.array([(0.0, -0.01), (R + c + 0.01, -0.01), (R + c, 0.0), (R, c),
+                                                (R, t + 0.01), (0.0, t + 0.01)]), sections=sections)
+    trimesh.boolean.difference([plate, cavity], engine="manifold").export(directory / "plate.stl")
+    pin.export(directory / "pin.stl")
+    return WorldModel(
+        mesh_root=str(directory),
+        robot_base=FramedPose(xyz=[0.0, -0.5, 0.0], wxyz=IDENTITY, relative_to="world"),
+        parts=[
+            WorldPart(name="pin", mesh="pin.stl", fixed=True, material="steel",
+                      pose=FramedPose(xyz=[0.0, 0.0, 0.0], wxyz=IDENTITY, relative_to="world"),
+                      frames=[WorldFrame(name="pin_tip", pose=Pose(xyz=[0.0, 0.0, L], wxyz=IDENTITY))]),
+            WorldPart(name="plate", mesh="plate.stl", material="aluminium",
+                      pose=FramedPose(xyz=[0.0, 0.0, L + 0.01], wxyz=IDENTITY, relative_to="world"),
+                      frames=[WorldFrame(name="plate_hole", pose=Pose(xyz=[0.0, 0.0, 0.0], wxyz=DOWN))]),
+        ],
+    )
+
+
+def pin_pair() -> PegInHole:
+    return PegInHole("pin", "pin_tip", "plate", "plate_hole", peg_radius=PIN["radius"], hole_radius=PIN["hole_radius"],
+                     hole_depth=PIN["plate"], peg_chamfer=PIN["chamfer"], hole_chamfer=PIN["chamfer"],
+                     peg_length=PIN["length"], through=True, top_face_width=0.02)
