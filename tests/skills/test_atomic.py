@@ -195,3 +195,11 @@ def test_a_held_part_frame_used_first_time_starts_from_its_true_pose(cell):
     assert run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame))[-1].ok
     hold = cs.runner.run(L.move_cartesian("@start", frame=task.task_frame, timeout=0.5, name="hold"))
     assert (hold.event, hold.outcome) == ("reached", "success") and hold.t < 0.01
+
+
+def test_the_null_space_solver_runs_the_same_skills(cell):
+    cs = make_cell_sim(cell, solver="nullspace")
+    results = run_chain(cs.runner, grasp_specs(cell.world, "big_rotor_grasp"))
+    assert [(r.skill, r.event) for r in results] == [
+        ("pregrasp", "reached"), ("grasp", "reached"), ("close_gripper", "gripper_closed"), ("postgrasp", "reached")]
+    assert cs.sim.held == "big_rotor" and cs.sim.violations() == []
