@@ -64,6 +64,7 @@ class _Ctx:
         self.t = 0.0
         self.w_task = np.zeros(6)
         self.v_task = np.zeros(6)
+        self.f2 = self.t2 = self.tz = 0.0  # |f|², |τ|², τ_z of w_task
 
 
 class SkillRunner:
@@ -261,12 +262,12 @@ class CompiledSkill:
                 return c >= math.cos(ang_tol)
             return check
         if m.type == "force_above":
-            w = ctx.w_task
-            return lambda: armed() and w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > thr * thr
+            thr2 = thr * thr
+            return lambda: ctx.f2 > thr2 and armed()
         if m.type == "wrench_above":
-            w, tt = ctx.w_task, float(m.torque_threshold or math.inf)
-            return lambda: armed() and (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > thr * thr
-                                        or w[3] * w[3] + w[4] * w[4] + w[5] * w[5] > tt * tt)
+            thr2, tt = thr * thr, float(m.torque_threshold or math.inf)
+            tt2 = tt * tt
+            return lambda: (ctx.f2 > thr2 or ctx.t2 > tt2) and armed()
         if m.type == "travel_above":
             return lambda: float(np.linalg.norm(frame.T[:3, 3] - start[:3, 3])) > thr
         if m.type == "depth_reached":
@@ -286,11 +287,10 @@ class CompiledSkill:
                 return i >= window and armed() and a < depth and a - old < thr
             return check
         if m.type == "torque_above":
-            w = ctx.w_task
-            return lambda: armed() and abs(w[5]) > thr
+            return lambda: abs(ctx.tz) > thr and armed()
         if m.type == "torque_above_before_depth":
-            w, expected = ctx.w_task, float(m.depth)
-            return lambda: armed() and abs(w[5]) > thr and depth() < expected
+            expected = float(m.depth)
+            return lambda: abs(ctx.tz) > thr and armed() and depth() < expected
         if m.type == "drop_detected":
             window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
             hist = np.zeros(window)
@@ -341,6 +341,8 @@ class CompiledSkill:
             self.clik.update_kinematics(sim.q)
             if self.task_frame is not None:
                 np.matmul(self.M_wrench, sim.ft, out=ctx.w_task)
+                fx, fy, fz, tx, ty, tz = ctx.w_task.tolist()  # monitors read these floats
+                ctx.f2, ctx.t2, ctx.tz = fx * fx + fy * fy + fz * fz, tx * tx + ty * ty + tz * tz, tz
             for k, gains, setpoint, amp, omega, ff in self.admittance:
                 w_des = self.w_des
                 w_des[:] = setpoint
