@@ -9,7 +9,7 @@ dragged along) at μ F_n. Every part but the held one is static.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -46,13 +46,18 @@ class ContactModel:
             pair.bind(world)
         self._coeffs: dict[tuple[str, str], PairCoefficients] = {}
         self.held: str | None = None
-        self._anchors: dict[tuple, np.ndarray] = {}
+        self._anchors: dict[tuple, tuple[float, float, float]] = {}  # stick-spring stretch per contact key
 
     # --- state --------------------------------------------------------------------------------
     def set_held(self, part: str | None) -> None:
-        """The part that moves with the gripper (None: nothing held). Resets the friction state."""
+        """The part that moves with the gripper (None: nothing held). Resets the friction state.
+
+        A part let go stays where it was last stepped, as an obstacle for the next one.
+        """
         if part is not None and part not in self._poses:
             raise ContactError(f"set_held: no part named '{part}' in the world")
+        if self.held is not None and self.held in self._bodies:
+            self._bodies[self.held].set_pose(self._poses[self.held])
         self.held = part
         self.reset()
 
@@ -86,7 +91,7 @@ class ContactModel:
         if self.held is None:
             return []
         held = self.held
-        self._poses[held] = T_world_held
+        self._poses[held] = np.array(T_world_held, dtype=float)
         found: list[tuple[RawContact, str]] = []
         analytic: set[str] = set()
         for pair in self.pairs:
@@ -172,9 +177,3 @@ class ContactModel:
             for key in [key for key in anchors if key not in alive]:
                 del anchors[key]
         return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), contacts=contacts)
-
-
-def pairs_for(parts: Iterable[str], pairs: Sequence) -> list:
-    """The pair models that involve any of `parts`."""
-    names = set(parts)
-    return [p for p in pairs if p.peg_part in names or p.hole_part in names]

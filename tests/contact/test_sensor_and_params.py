@@ -76,3 +76,19 @@ def test_reset_forgets_the_friction_anchors(plate_world):
     model.reset()
     fresh = model.step(T, np.zeros(6), 1e-3)
     assert fresh.force[0] == 0.0
+
+
+def test_a_released_part_stays_as_an_obstacle_where_it_was_left(plate_world):
+    model = ContactModel(plate_world, ContactParams(stiffness=2e5))
+    model.set_held("block")
+    T = np.eye(4)
+    T[:3, 3] = (0.1, 0.0, 0.0)  # resting on the plate, 10 cm along x
+    model.step(T, np.zeros(6), 1e-3)
+    model.set_held(None)
+    assert np.array_equal(model.part_pose("block"), T)
+    model.set_held("plate")     # now move the plate up into the left block
+    up = np.eye(4)
+    up[2, 3] = 1e-4
+    res = model.step(up, np.zeros(6), 1e-3)
+    assert [c.source for c in res.contacts] == ["mesh:plate/block"]
+    assert res.force[2] < 0     # the block pushes the plate back down
