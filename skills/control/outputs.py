@@ -19,21 +19,6 @@ def skew(r: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
-def rotvec(R: np.ndarray) -> np.ndarray:
-    """Axis-angle vector of a rotation matrix (robust near 0 and π)."""
-    c = max(-1.0, min(1.0, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) * 0.5))
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    angle = np.arccos(c)
-    if angle < 1e-9:
-        return 0.5 * w
-    if np.pi - angle < 1e-6:
-        axis = np.sqrt(np.maximum((np.diag(R) + 1.0) * 0.5, 0.0))
-        i = int(np.argmax(axis))
-        axis = R[:, i] + np.eye(3)[i]
-        return angle * axis / np.linalg.norm(axis)
-    return angle / (2.0 * np.sin(angle)) * w
-
-
 class MovedFrame:
     """A robot frame plus a fixed offset; `update` caches its pose and Jacobian (6×nq, base axes).
 

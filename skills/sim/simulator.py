@@ -110,10 +110,7 @@ class Simulator:
         self._held_fid = -1              # a Pinocchio frame at the held part's origin, fixed to the TCP
         self._r_sensor_held = np.zeros(3)  # the held part's origin in sensor axes (constant while held)
         self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
-        self._J = np.zeros((6, self.robot.nq))
-        self._twist = np.zeros(6)
         self._tw = np.zeros(6)
-        self._vw = np.zeros((3, 2))
         self.last_contact: Any = None
         self._kinematics()
 

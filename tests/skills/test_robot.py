@@ -1,5 +1,4 @@
 """The iiwa URDF matches FACTS.md's forward kinematics and limits."""
-import math
 
 import numpy as np
 import pytest
