@@ -46,10 +46,13 @@ class Clik:
         """lo, hi = clip(K_l(q_lim ∓ margin − q), ±v_max): lo ≤ hi always; outside a limit it steers back."""
         kq = self._kq
         np.multiply(q, self.limit_gain, out=kq)
-        np.subtract(self._lo0, kq, out=self.lo)
-        np.clip(self.lo, self._vlo, self.v_max, out=self.lo)
-        np.subtract(self._hi0, kq, out=self.hi)
-        np.clip(self.hi, self._vlo, self.v_max, out=self.hi)
+        lo, hi = self.lo, self.hi
+        np.subtract(self._lo0, kq, out=lo)  # ufuncs: np.clip's Python wrapper costs more than two calls
+        np.maximum(lo, self._vlo, out=lo)
+        np.minimum(lo, self.v_max, out=lo)
+        np.subtract(self._hi0, kq, out=hi)
+        np.maximum(hi, self._vlo, out=hi)
+        np.minimum(hi, self.v_max, out=hi)
 
     def step(self, q: np.ndarray) -> np.ndarray:
         """q̇ for the current q; outputs must already see robot.update(q) and the frames updated."""
