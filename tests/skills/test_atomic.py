@@ -203,3 +203,14 @@ def test_the_null_space_solver_runs_the_same_skills(cell):
     assert [(r.skill, r.event) for r in results] == [
         ("pregrasp", "reached"), ("grasp", "reached"), ("close_gripper", "gripper_closed"), ("postgrasp", "reached")]
     assert cs.sim.held == "big_rotor" and cs.sim.violations() == []
+
+
+def test_insertion_survives_a_low_level_lag_and_transport_delay(cell):
+    from skills.sim import SimConfig
+
+    cs = make_cell_sim(cell, SimConfig(delay_cycles=5, lag_time_constant=0.01))
+    task = cell.insert_for("big_rotor")
+    results = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame) + insert_specs(
+        task.task_frame, task.hole_frame, task.depth, **TABLE_II["big_rotor"]))
+    assert (results[-1].skill, results[-1].event) == ("cylinder_insert", "inserted")
+    assert cs.sim.violations() == []
