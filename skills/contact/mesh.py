@@ -1,8 +1,9 @@
 """General mesh-mesh contact through python-fcl on the package meshes (STL in the part frame).
 
-FCL reports many triangle-pair contacts for one touching patch. They are merged into one
-contact per pair of parts: the deepest penetration, at the depth-weighted centroid, along the
-depth-weighted mean normal. A flat face pressed on a plane then gets exactly k·δ.
+FCL reports many triangle-pair contacts for one touching patch. They are grouped by normal into
+patches and each patch becomes one contact: the deepest penetration, at the depth-weighted
+centroid, along the depth-weighted mean normal. A flat face pressed on a plane then gets exactly
+k·δ, and a plate over a pin gets its face and its hole wall as two contacts.
 """
 from __future__ import annotations
 
@@ -97,25 +98,53 @@ class MeshBody:
         return d2 <= r * r
 
 
-def mesh_contact(held: MeshBody, other: MeshBody, max_contacts: int) -> RawContact | None:
-    """The merged contact of `held` against `other`, its normal pushing `held` out, or None."""
+def mesh_contacts(held: MeshBody, other: MeshBody, max_contacts: int, max_depth: float = 2e-3,
+                  max_patches: int = 4) -> list[RawContact]:
+    """The contacts of `held` against `other`, one per patch, normals pushing `held` out.
+
+    FCL's triangle-pair contacts are grouped into patches by normal, deepest first, within ~80° of
+    a patch's deepest contact: a face and a wall at right angles make two patches, the arc of a pin
+    on a bore wall one. Each patch becomes one contact: its deepest penetration, at the
+    depth-weighted centroid, along the depth-weighted mean normal. Contacts deeper than
+    `max_depth` are dropped: FCL reports coplanar side faces touching along an edge as
+    penetrating by a whole face width.
+    """
     held.sync()
     other.sync()
     request = fcl.CollisionRequest(num_max_contacts=max_contacts, enable_contact=True)
     result = fcl.CollisionResult()
     fcl.collide(held.obj, other.obj, request, result)
     if not result.contacts:
-        return None
+        return []
     depth = np.array([c.penetration_depth for c in result.contacts])
-    pos = np.array([c.pos for c in result.contacts])
-    normal = np.array([c.normal for c in result.contacts])  # FCL: from object 1 (held) to object 2
-    w = np.maximum(depth, 0.0)
-    if w.sum() <= 0.0:
-        w = np.ones_like(depth)
-    n = -(w @ normal)
-    norm = np.linalg.norm(n)
-    if norm < 1e-12:
-        return None
-    point = (w @ pos) / w.sum()
-    return RawContact(point=tuple(point.tolist()), normal=tuple((n / norm).tolist()), depth=float(depth.max()),
-                      key=("mesh", other.name), source=f"mesh:{held.name}/{other.name}")
+    keep = depth <= max_depth
+    if not keep.any():
+        return []
+    depth = depth[keep]
+    pos = np.array([c.pos for c in result.contacts])[keep]
+    normal = -np.array([c.normal for c in result.contacts])[keep]  # FCL: from object 1 (held) to object 2
+    w = np.maximum(depth, 1e-12)
+    order = np.argsort(-depth)
+    patch = np.full(len(depth), -1)
+    axes: list[np.ndarray] = []
+    for i in order:
+        for j, a in enumerate(axes):
+            if float(normal[i] @ a) > 0.2:
+                patch[i] = j
+                break
+        else:
+            if len(axes) < max_patches:
+                patch[i] = len(axes)
+                axes.append(normal[i])
+    out = []
+    for j, a in enumerate(axes):
+        sel = patch == j
+        n = w[sel] @ normal[sel]
+        norm = np.linalg.norm(n)
+        if norm < 1e-12:
+            continue
+        n = n / norm
+        key = ("mesh", other.name, *np.round(a * 2).astype(int).tolist())  # steady while the patch's normal is
+        out.append(RawContact(point=tuple(((w[sel] @ pos[sel]) / w[sel].sum()).tolist()), normal=tuple(n.tolist()),
+                              depth=float(depth[sel].max()), key=key, source=f"mesh:{held.name}/{other.name}"))
+    return out

@@ -16,7 +16,7 @@ import numpy as np
 from skills.world import WorldModel
 
 from .exceptions import ContactError
-from .mesh import MeshBody, mesh_contact
+from .mesh import MeshBody, mesh_contacts
 from .params import ContactParams, PairCoefficients
 from .raw import RawContact
 from .result import Contact, ContactResult
@@ -46,6 +46,8 @@ class ContactModel:
             pair.bind(world)
         self._coeffs: dict[tuple[str, str], PairCoefficients] = {}
         self.held: str | None = None
+        self.broadphase_slab = 0.005  # m: how far the held part moves before its mesh neighbours are re-found
+        self._broadphase: tuple | None = None
         self._anchors: dict[tuple, tuple[float, float, float]] = {}  # stick-spring stretch per contact key
 
     # --- state --------------------------------------------------------------------------------
@@ -59,6 +61,7 @@ class ContactModel:
         if self.held is not None and self.held in self._bodies:
             self._bodies[self.held].set_pose(self._poses[self.held])
         self.held = part
+        self._broadphase = None
         self.reset()
 
     def set_part_pose(self, part: str, T_world_part: np.ndarray) -> None:
@@ -68,6 +71,7 @@ class ContactModel:
         self._poses[part] = np.array(T_world_part, dtype=float)
         if part in self._bodies:
             self._bodies[part].set_pose(self._poses[part])
+        self._broadphase = None
 
     def part_pose(self, part: str) -> np.ndarray:
         return self._poses[part].copy()
@@ -110,18 +114,27 @@ class ContactModel:
                 found.append((c, other))
         body = self._bodies.get(held)
         if body is not None:
-            body.set_pose(T_world_held, lazy=True)
-            sphere, box = body.sphere(), None
-            for name, other_body in self._bodies.items():
-                if name == held or name in analytic or not other_body.near_sphere(sphere, self.mesh_margin):
-                    continue
-                box = box or body.world_box()
-                if not other_body.overlaps(box, self.mesh_margin):
-                    continue
-                c = mesh_contact(body, other_body, self.params.max_contacts)
-                if c is not None:
-                    found.append((c, name))
+            body.set_pose(self._poses[held], lazy=True)
+            box = body.world_box()
+            for name in self._mesh_candidates(held, box, analytic):
+                other_body = self._bodies[name]
+                if other_body.overlaps(box, self.mesh_margin):
+                    found.extend((c, name) for c in mesh_contacts(body, other_body, self.params.max_contacts,
+                                                                self.params.max_mesh_penetration))
         return found
+
+    def _mesh_candidates(self, held: str, box: tuple[list[float], list[float]], skip: set[str]) -> list[str]:
+        """Parts whose boxes come near a slab around the held part's box, re-found only once it leaves that slab."""
+        cached = self._broadphase
+        if cached is not None and cached[0] == held:
+            (lo, hi), names = cached[1], cached[2]
+            if all(lo[i] <= box[0][i] and box[1][i] <= hi[i] for i in range(3)):
+                return names
+        slab = self.broadphase_slab
+        grown = ([c - slab for c in box[0]], [c + slab for c in box[1]])
+        names = [n for n, b in self._bodies.items() if n != held and n not in skip and b.overlaps(grown, self.mesh_margin)]
+        self._broadphase = (held, grown, names)
+        return names
 
     # --- force law ----------------------------------------------------------------------------
     def step(self, T_world_held: np.ndarray, twist_world, dt: float) -> ContactResult:

@@ -39,6 +39,10 @@ class ContactParams(BaseModel):
         default=None, ge=0, description="stick damper, N s/m (default: a quarter of the normal damping)"
     )
     max_contacts: int = Field(default=64, ge=1, description="FCL contacts gathered per mesh pair and step")
+    max_mesh_penetration: float = Field(
+        default=2e-3, gt=0,
+        description="FCL contacts deeper than this (m) are dropped: triangle-pair artefacts of coplanar faces, "
+                    "far beyond any penalty penetration F/k")
     pairs: list[MaterialPair] = []
 
     def resolve(self, material_a: str | None, material_b: str | None) -> "PairCoefficients":

@@ -89,3 +89,22 @@ def test_friction_sticks_below_mu_n_and_slips_at_it(plate_world):
     # the admittance moves at K (f − f_des): with friction saturated at μN the speed is K·0.5·μN
     assert abs(v) == pytest.approx(K * 0.5 * mu * force, rel=0.05)
     assert slipping.trace.results[-1].contacts[0].sliding
+
+
+def test_lid_on_the_housing_and_rotor_tops_gets_one_vertical_patch_each(package):
+    """FCL on the package meshes: the lid, lowered 0.1 mm onto the assembled housing and rotors and
+    shifted 2 mm, gets k·δ from each part and no side force (FCL's coplanar side-face artefacts,
+    reported 0.2 m deep, are dropped)."""
+    world, _ = package
+    k, depth = 1e5, 1e-4
+    model = ContactModel(world, ContactParams(stiffness=k))
+    model.set_held("lid")
+    T = world.part("lid").pose.matrix()
+    T[0, 3] += 2e-3
+    T[2, 3] -= depth
+    res = model.step(T, np.zeros(6), 1e-3)
+    loaded = {c.source: c for c in res.contacts if c.normal_force > 0}
+    assert set(loaded) == {"mesh:lid/housing", "mesh:lid/small_rotor", "mesh:lid/big_rotor"}
+    assert all(c.normal == pytest.approx((0.0, 0.0, 1.0), abs=1e-6) for c in loaded.values())
+    assert res.force[2] == pytest.approx(3 * k * depth, rel=1e-6)
+    assert np.allclose(res.force[:2], 0.0, atol=1e-6)
