@@ -106,5 +106,5 @@ def test_lid_on_the_housing_and_rotor_tops_gets_one_vertical_patch_each(package)
     loaded = {c.source: c for c in res.contacts if c.normal_force > 0}
     assert set(loaded) == {"mesh:lid/housing", "mesh:lid/small_rotor", "mesh:lid/big_rotor"}
     assert all(c.normal == pytest.approx((0.0, 0.0, 1.0), abs=1e-6) for c in loaded.values())
-    assert res.force[2] == pytest.approx(3 * k * depth, rel=1e-6)
+    assert res.force[2] == pytest.approx(3 * k * depth, rel=1e-4)  # STL vertices are float32
     assert np.allclose(res.force[:2], 0.0, atol=1e-6)
