@@ -1,15 +1,15 @@
-"""Synthetic compressor geometry for tests and benchmarks (until the CAD package is used).
+"""Geometry for the contact tests and benchmark: the committed compressor package, and synthetic parts.
 
-A housing block with two chamfered blind bores (Ø61.10 and Ø75.58, 192 mm deep) and the two
-rotors (Ø61.00 and Ø75.50, 192 mm long, chamfered tips), built with trimesh + manifold3d.
-Peg and bore are revolved with the same number of sections, starting at the same angle, so
-their polygon flats are parallel (FACTS.md: unequal sections give false collisions at small
-clearance). Every part frame and feature frame follows the PegInHole conventions.
+`package_world()` reads cad_samples/compressor/package; `package_pair(task)` is the PegInHole of
+one of its insert tasks; `pose_above()` places a peg relative to its hole. The synthetic parts are
+built with trimesh (+ manifold3d for booleans): a chamfered peg and bore block revolved with the
+same number of sections from the same angle, so their polygon flats are parallel (FACTS.md:
+unequal sections give false collisions at small clearance); a block and a plate; a plate with a
+through hole over a pin; an M8 screw and a threaded block. Frames follow the PegInHole conventions.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,33 +23,9 @@ IDENTITY = [1.0, 0.0, 0.0, 0.0]
 DOWN = [0.0, 1.0, 0.0, 0.0]  # a half turn about x: z points down
 
 
-@dataclass(frozen=True)
-class RotorSpec:
-    name: str
-    peg_diameter: float
-    hole_diameter: float
-    x: float  # bore axis position on the housing, m
-
-
-SMALL = RotorSpec("small_rotor", 0.06100, 0.06110, -0.045)
-BIG = RotorSpec("big_rotor", 0.07550, 0.07558, 0.045)
-LENGTH = 0.192
-DEPTH = 0.192
-CHAMFER = 0.001
-HOUSING_SIZE = (0.22, 0.12, 0.22)  # x, y, z; the top face is at z = 0.22 in the housing frame
-
-
 def peg_mesh(radius: float, length: float, chamfer: float, sections: int) -> trimesh.Trimesh:
     """A chamfered cylinder in its own frame: tip face at z = 0, body along +z."""
     profile = [(0.0, 0.0), (radius - chamfer, 0.0), (radius, chamfer), (radius, length), (0.0, length)]
-    return trimesh.creation.revolve(np.array(profile), sections=sections)
-
-
-def bore_cavity(radius: float, depth: float, chamfer: float, sections: int) -> trimesh.Trimesh:
-    """The free space of a chamfered blind bore, mouth at z = 0, pointing down (-z)."""
-    top = 0.01
-    profile = [(0.0, -depth), (radius, -depth), (radius, -chamfer), (radius + chamfer, 0.0),
-               (radius + chamfer + top, top), (0.0, top)]
     return trimesh.creation.revolve(np.array(profile), sections=sections)
 
 
@@ -59,17 +35,6 @@ def bore_block(radius: float, depth: float, chamfer: float, sections: int, outer
     profile = [(0.0, -bottom), (outer, -bottom), (outer, 0.0), (radius + chamfer, 0.0), (radius, -chamfer),
                (radius, -depth), (0.0, -depth)]
     return trimesh.creation.revolve(np.array(profile), sections=sections)
-
-
-def housing_mesh(sections: int) -> trimesh.Trimesh:
-    sx, sy, sz = HOUSING_SIZE
-    box = trimesh.creation.box(extents=(sx, sy, sz), transform=trimesh.transformations.translation_matrix((0, 0, sz / 2)))
-    out = box
-    for spec in (SMALL, BIG):
-        cav = bore_cavity(spec.hole_diameter / 2, DEPTH, CHAMFER, sections)
-        cav.apply_translation((spec.x, 0.0, sz))
-        out = trimesh.boolean.difference([out, cav], engine="manifold")
-    return out
 
 
 def plate_and_block(directory: Path) -> WorldModel:
@@ -89,55 +54,6 @@ def plate_and_block(directory: Path) -> WorldModel:
                       pose=FramedPose(xyz=[0.0, 0.0, 0.05], wxyz=IDENTITY, relative_to="world")),
         ],
     )
-
-
-def compressor(directory: Path, sections: int = 128) -> WorldModel:
-    """The housing (fixed) and both rotors standing beside it, with meshes written to `directory`.
-
-    Frames: `<rotor>_tip` at the centre of the rotor's tip face, z out of the tip; `<rotor>_grasp`
-    at the top of the rotor; `housing_<rotor>_bore` at the centre of the bore mouth, z out of the hole.
-    """
-    directory.mkdir(parents=True, exist_ok=True)
-    housing_mesh(sections).export(directory / "housing.stl")
-    parts = [WorldPart(name="housing", mesh="housing.stl", fixed=True, material="aluminium",
-                       pose=FramedPose(xyz=[0.5, 0.0, 0.0], wxyz=IDENTITY, relative_to="world"),
-                       frames=[WorldFrame(name=f"housing_{s.name}_bore", role="feature",
-                                          pose=Pose(xyz=[s.x, 0.0, HOUSING_SIZE[2]], wxyz=IDENTITY))
-                               for s in (SMALL, BIG)])]
-    for i, spec in enumerate((SMALL, BIG)):
-        peg_mesh(spec.peg_diameter / 2, LENGTH, CHAMFER, sections).export(directory / f"{spec.name}.stl")
-        parts.append(WorldPart(
-            name=spec.name, mesh=f"{spec.name}.stl", material="steel", symmetry_frame=f"{spec.name}_tip",
-            pose=FramedPose(xyz=[0.5 + spec.x, -0.3 - 0.15 * i, 0.0], wxyz=IDENTITY, relative_to="world"),
-            frames=[WorldFrame(name=f"{spec.name}_tip", role="feature", pose=Pose(xyz=[0.0, 0.0, 0.0], wxyz=DOWN)),
-                    WorldFrame(name=f"{spec.name}_grasp", role="grasp",
-                               pose=Pose(xyz=[0.0, 0.0, LENGTH - 0.02], wxyz=DOWN), approach=[0.0, 0.0, 1.0])]))
-    return WorldModel(mesh_root=str(directory),
-                      robot_base=FramedPose(xyz=[0.0, 0.0, 0.0], wxyz=IDENTITY, relative_to="world"),
-                      parts=parts)
-
-
-def rotor_pair(spec: RotorSpec, **kw) -> PegInHole:
-    """The PegInHole of one rotor in its bore of the synthetic housing."""
-    return PegInHole.from_diameters(spec.name, f"{spec.name}_tip", "housing", f"housing_{spec.name}_bore",
-                                    peg_diameter=spec.peg_diameter, hole_diameter=spec.hole_diameter,
-                                    hole_depth=DEPTH, peg_chamfer=CHAMFER, hole_chamfer=CHAMFER,
-                                    peg_length=LENGTH, **kw)
-
-
-def rotor_pose_above_bore(world: WorldModel, spec: RotorSpec, height: float, lateral=(0.0, 0.0),
-                          tilt=(0.0, 0.0)) -> np.ndarray:
-    """World pose of a rotor part frame whose tip is `height` above its bore mouth (negative: inside).
-
-    `lateral` offsets the tip in x, y (m); `tilt` rotates the rotor about the world x and y axes
-    through its tip (rad).
-    """
-    housing = world.part("housing")
-    mouth = housing.pose.matrix() @ next(f for f in housing.frames if f.name == f"housing_{spec.name}_bore").pose.matrix()
-    T = np.eye(4)
-    T[:3, :3] = rot_xy(*tilt)
-    T[:3, 3] = mouth[:3, 3] + np.array([lateral[0], lateral[1], height])
-    return T
 
 
 def rot_xy(ax: float, ay: float) -> np.ndarray:
