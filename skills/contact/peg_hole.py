@@ -1,4 +1,4 @@
-"""The analytic model of a coaxial peg in a chamfered blind bore.
+"""The analytic model of a coaxial peg in a chamfered bore (blind, or through a plate).
 
 Both parts are solids of revolution, so every contact lies in the meridian plane through the
 direction in which the peg is displaced. The peg profile (tip face, 45° chamfer, cylinder, top)
@@ -6,20 +6,20 @@ and the hole profile (bottom, bore wall, 45° chamfer, top face) are polylines i
 Between profile vertices the penetration is convex along the axis, so the deepest points are
 at the vertices: each peg vertex ring is tested against the hole profile and each hole vertex
 ring against the peg profile (the vertex of one against the surface of the other, as a mesh
-collision would). The tip face on the bottom is sampled at `face_points` points around the tip
-rim, each carrying 1/n of the stiffness, so a flat seat has a rotational stiffness; the tip face
-on the top face (a lens of overlap near the rim) is carried by the tip ring's extreme point. The peg cross-section is taken exactly (the ring's extreme point in the
-displacement direction), which keeps the result exact for tilts well below a radian.
+collision would). The ring's extreme point in the displacement direction is taken exactly, so
+tilts are exact too. The tip face on the bottom is sampled at `face_points` points around the
+tip rim, each carrying 1/n of the stiffness, so a flat seat has a rotational stiffness; the tip
+face resting on the top face (a lens of overlap near the rim) is carried by the tip ring's
+extreme point.
 
 Frames: the peg frame sits at the centre of the tip face with z along the axis, out of the tip
-(the insertion direction; a frame elsewhere on the axis gives `tip_offset`, the distance from
-its origin to the tip face along that z, e.g. peg_chamfer for a frame at the top of the tip
-chamfer); the hole frame sits at the centre of the mouth (the top face plane)
-with z along the axis, out of the hole (`through=True`: a through hole in a plate `hole_depth`
-thick, with no bottom); the part around the bore is modelled as a ring block
-`top_face_width` wide (default: the hole radius) reaching as far below the bottom, so parts
-beside it are not inside it. `peg_z_out_of_tip=False` / `hole_z_out_of_hole=False`
-take frames whose z points the other way.
+(the insertion direction); a frame elsewhere on the axis gives `tip_offset`, the distance from
+its origin to the tip face along that z (peg_chamfer for a frame at the top of the tip chamfer).
+The hole frame sits at the centre of the mouth (the top face plane) with z along the axis, out
+of the hole; `through=True` makes it a through hole in a plate `hole_depth` thick. The material
+around the bore is a ring block `top_face_width` wide (default: the hole radius) reaching as far
+below the bottom, so parts beside it are not inside it. `peg_z_out_of_tip=False` and
+`hole_z_out_of_hole=False` take frames whose z points the other way.
 """
 from __future__ import annotations
 
