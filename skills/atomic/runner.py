@@ -141,11 +141,16 @@ class CompiledSkill:
         self.w_des = np.zeros(6)
         self.task_frame: MovedFrame | None = None
         phases = spec.phases or []
-        # phases run in order ("next" events advance); the skill's own monitors watch every phase
-        self.phase_defs = ([(p.name, p.constraints, p.monitors + spec.monitors) for p in phases]
+        # phases run in order ("next" events advance); the skill's own monitors watch every phase,
+        # built once so that their clocks and histories run from the skill's start
+        self.phase_defs = ([(p.name, p.constraints, p.monitors) for p in phases]
                            or [(spec.name, spec.constraints, spec.monitors)])
         self.phase = 0
+        self._skill_monitors: list = []
         self._build_phase()
+        if phases:
+            self._skill_monitors = [(m, self._monitor(m)) for m in spec.monitors]
+            self.monitors += self._skill_monitors
         if self.task_frame is None and "wrench" in spec.inputs:
             first = (spec.phases[0].constraints if spec.phases else spec.constraints)[0]
             self._bind_wrench(self._frame(first.output.frame))
@@ -165,7 +170,7 @@ class CompiledSkill:
         tasks = [self._constraint(c) for c in cspecs]
         self.clik = Clik(self.robot, tasks, list(self.frames.values()), solver=self.runner.solver,
                          qp_backend=self.runner.qp_backend)
-        self.monitors = [(m, self._monitor(m)) for m in mspecs]
+        self.monitors = [(m, self._monitor(m)) for m in mspecs] + self._skill_monitors
         self.phase_start = self.ctx.t
 
     def _constraint(self, c: ConstraintSpec) -> Task:
