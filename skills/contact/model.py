@@ -146,8 +146,13 @@ class ContactModel:
             self._anchors.clear()
             return ContactResult(wrench=np.zeros(6))
         T = np.asarray(T_world_held, dtype=float)
+        if T.shape != (4, 4):
+            raise ContactError(f"step: T_world_held must be a 4x4 transform (got shape {T.shape})")
         ox, oy, oz = T[:3, 3].tolist()
-        vx, vy, vz, wx, wy, wz = twist_world.tolist() if isinstance(twist_world, np.ndarray) else map(float, twist_world)
+        tw = twist_world.tolist() if isinstance(twist_world, np.ndarray) else [float(c) for c in twist_world]
+        if len(tw) != 6:
+            raise ContactError(f"step: twist_world must have 6 entries (v, ω), got {len(tw)}")
+        vx, vy, vz, wx, wy, wz = tw
         fx = fy = fz = tx = ty = tz = 0.0
         contacts: list[Contact] = []
         anchors = self._anchors

@@ -92,3 +92,12 @@ def test_a_released_part_stays_as_an_obstacle_where_it_was_left(plate_world):
     res = model.step(up, np.zeros(6), 1e-3)
     assert [c.source for c in res.contacts] == ["mesh:plate/block"]
     assert res.force[2] < 0     # the block pushes the plate back down
+
+
+def test_step_refuses_malformed_poses_and_twists(plate_world):
+    model = ContactModel(plate_world, ContactParams())
+    model.set_held("block")
+    with pytest.raises(ContactError, match="T_world_held must be a 4x4"):
+        model.step(np.eye(3), np.zeros(6), 1e-3)
+    with pytest.raises(ContactError, match="twist_world must have 6"):
+        model.step(np.eye(4), np.zeros(3), 1e-3)
