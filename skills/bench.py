@@ -93,6 +93,44 @@ def _realtime_factor(cell, seconds: float = 10.0) -> tuple[float, float, str]:
     return seconds / wall, seconds / cpu, res.event
 
 
+def _solvers(cell, n: int = 3000) -> dict[str, float]:
+    """One captured cylinder_insert QP (7 variables, box bounds) through each candidate dense solver, µs."""
+    import casadi
+    import daqp
+    import proxsuite
+    import quadprog
+
+    cs, spec = _at_the_bore(cell, "daqp")
+    compiled = cs.runner.compile(spec)
+    compiled.run(stop_on_event=False, duration=0.2)
+    qp = compiled.clik.qp
+    H, f, A, nz = qp.H.copy(), qp.f.copy(), qp.A.copy(), qp.n
+    lo, hi, sense = qp.bl.copy(), qp.bu.copy(), qp.sense.copy()
+    C = np.vstack([np.eye(nz), -np.eye(nz)]).T.copy()
+    b = np.concatenate([lo[:nz], -hi[:nz]])
+    px = proxsuite.proxqp.dense.QP(nz, 0, 0, True)
+    px.init(H, f, None, None, None, None, None, lo[:nz], hi[:nz])
+    conic = casadi.conic("b", "qpoases", {"h": casadi.Sparsity.dense(nz, nz), "a": casadi.Sparsity.dense(0, nz)},
+                         {"printLevel": "none"})
+
+    def proxsuite_solve():
+        px.update(H=H, g=f, l_box=lo[:nz], u_box=hi[:nz])
+        px.solve()
+
+    cases = {"daqp": lambda: daqp.solve(H, f, A, hi, lo, sense),
+             "proxsuite_dense_warm": proxsuite_solve,
+             "quadprog": lambda: quadprog.solve_qp(H, -f, C, b, 0),
+             "casadi_conic_qpoases": lambda: conic(h=H, g=f, lbx=lo[:nz], ubx=hi[:nz])}
+    out = {}
+    for name, fn in cases.items():
+        fn()
+        t0 = time.perf_counter_ns()
+        for _ in range(n):
+            fn()
+        out[name] = round((time.perf_counter_ns() - t0) / n / 1e3, 2)
+    return out
+
+
 def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("control: building the compressor cell")
     cell = compressor_cell()
@@ -110,6 +148,8 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("control: a 10 s cylinder_insert at 1 kHz")
     rtf, rtf_cpu, event = _realtime_factor(cell)
     log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
+    solvers = _solvers(cell)
+    log("control: the same QP per solver (µs per solve): " + ", ".join(f"{k} {v}" for k, v in solvers.items()))
     load = os.getloadavg()[0]
     log(f"control: load average during the run {load:.2f} on {os.cpu_count()} cores")
     return {
@@ -121,6 +161,7 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
         "realtime_factor_cpu": round(rtf_cpu, 2),
         "contact_query_us": ours_contact,
         "step_without_contact_us": {"median": round(ours["median_all_steps"] - ours_contact["median_all_steps"], 2)},
+        "qp_solve_us": solvers,
         "load_average": round(load, 2),
         "baseline": f"casadi.conic {BASELINE.split(':')[1]}, same loop, same process",
     }
