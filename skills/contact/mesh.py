@@ -49,9 +49,9 @@ class MeshBody:
             raise ContactError(f"part '{name}': {path} is not a triangle mesh")
         return cls(name, mesh)
 
-    def set_pose(self, T: np.ndarray, lazy: bool = False) -> None:
+    def set_pose(self, T: np.ndarray, lazy: bool = False, copy: bool = True) -> None:
         """Move the body; `lazy` defers the FCL transform and the box until they are needed."""
-        self.T = np.array(T, dtype=float)
+        self.T = np.array(T, dtype=float) if copy else T
         self._rows = self.T.tolist()
         self._synced = False
         if not lazy:

@@ -95,7 +95,7 @@ class ContactModel:
         if self.held is None:
             return []
         held = self.held
-        self._poses[held] = np.array(T_world_held, dtype=float)
+        T_held = self._poses[held] = np.array(T_world_held, dtype=float)
         found: list[tuple[RawContact, str]] = []
         analytic: set[str] = set()
         for pair in self.pairs:
@@ -114,7 +114,7 @@ class ContactModel:
                 found.append((c, other))
         body = self._bodies.get(held)
         if body is not None:
-            body.set_pose(self._poses[held], lazy=True)
+            body.set_pose(T_held, lazy=True, copy=False)
             box = body.world_box()
             for name in self._mesh_candidates(held, box, analytic):
                 other_body = self._bodies[name]
@@ -128,7 +128,9 @@ class ContactModel:
         cached = self._broadphase
         if cached is not None and cached[0] == held:
             (lo, hi), names = cached[1], cached[2]
-            if all(lo[i] <= box[0][i] and box[1][i] <= hi[i] for i in range(3)):
+            (blo, bhi) = box
+            if (lo[0] <= blo[0] and lo[1] <= blo[1] and lo[2] <= blo[2]
+                    and bhi[0] <= hi[0] and bhi[1] <= hi[1] and bhi[2] <= hi[2]):
                 return names
         slab = self.broadphase_slab
         grown = ([c - slab for c in box[0]], [c + slab for c in box[1]])

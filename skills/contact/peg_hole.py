@@ -280,12 +280,15 @@ def _segments(vertices: list[tuple[float, float]]) -> list[tuple[float, float, f
 
 def _nearest(segments, x: float, y: float) -> tuple[int, float, float, float]:
     """The nearest of the 2D segments to (x, y): (index, distance, closest x, closest y)."""
-    best = (-1, math.inf, 0.0, 0.0)
-    for i, (ax, ay, dx, dy, inv) in enumerate(segments):
+    best_i, best_d2, best_x, best_y = -1, math.inf, 0.0, 0.0
+    i = 0
+    for ax, ay, dx, dy, inv in segments:
         t = ((x - ax) * dx + (y - ay) * dy) * inv
         t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
         qx, qy = ax + t * dx, ay + t * dy
-        d = math.hypot(x - qx, y - qy)
-        if d < best[1]:
-            best = (i, d, qx, qy)
-    return best
+        ex, ey = x - qx, y - qy
+        d2 = ex * ex + ey * ey
+        if d2 < best_d2:
+            best_i, best_d2, best_x, best_y = i, d2, qx, qy
+        i += 1
+    return best_i, math.sqrt(best_d2), best_x, best_y
