@@ -17,13 +17,6 @@ from skills.robot.model import RobotModel
 from skills.world import WorldModel
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (np.cross costs ~10 µs per call; this ~1 µs)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
 class SimConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
@@ -108,7 +101,8 @@ class Simulator:
         self.ft = np.zeros(6)             # the sensor's reading
         self.T_world_sensor = np.eye(4)
         self._held_fid = -1              # a Pinocchio frame at the held part's origin, fixed to the TCP
-        self._r_sensor_held = np.zeros(3)  # the held part's origin in sensor axes (constant while held)
+        self._shift = np.eye(6)            # sensor-axes moment transfer from the held part's origin
+        self._ws_axes = np.zeros(6)
         self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
         self._tw = np.zeros(6)
         self.last_contact: Any = None
@@ -178,6 +172,7 @@ class Simulator:
                 self.events.append(SimEvent(self.t, "released", {"part": self.held}))
                 self.held = None
                 self.T_tcp_held = np.eye(4)
+                self._shift = np.eye(6)
                 if self.contact is not None:
                     self.contact.set_held(None)
 
@@ -207,7 +202,10 @@ class Simulator:
         r = self.robot
         self._held_fid = r.attach_frame("sim_held_part", r.tcp, self.T_tcp_held)
         r.update(self.q)  # attaching may have rebuilt the Pinocchio data
-        self._r_sensor_held = (np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid))[:3, 3].copy()
+        rs = (np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid))[:3, 3]
+        # moment transfer to the sensor origin, in sensor axes: [f; τ] -> [f; τ + r_s × f] (constant while held)
+        self._shift = np.eye(6)
+        self._shift[3:, :3] = [[0.0, -rs[2], rs[1]], [rs[2], 0.0, -rs[0]], [-rs[1], rs[0], 0.0]]
         self.events.append(SimEvent(self.t, "grasped", {"part": name, **detail}))
         if self.contact is not None:
             self.contact.set_held(name)
@@ -229,10 +227,9 @@ class Simulator:
 
     def _sense(self) -> None:
         """Move the held part's wrench to the sensor origin and axes; add the sensor's noise and bias."""
-        ws = self.wrench_sensor
-        np.matmul(self.wrench_world.reshape(2, 3), self.T_world_sensor[:3, :3], out=ws.reshape(2, 3))  # Rᵀf, Rᵀτ
-        if self.held is not None:  # moment about the sensor origin: τ_s = Rᵀτ + r × Rᵀf
-            ws[3:] += _cross(self._r_sensor_held, ws[:3])
+        ws, wa = self.wrench_sensor, self._ws_axes
+        np.matmul(self.wrench_world.reshape(2, 3), self.T_world_sensor[:3, :3], out=wa.reshape(2, 3))  # Rᵀf, Rᵀτ
+        np.matmul(self._shift, wa, out=ws)  # τ_s = Rᵀτ + r_s × Rᵀf
         self.ft[:] = self.wrench_sensor if self.sensor is None else self.sensor.measure(self.wrench_sensor)
 
     def violations(self) -> list[SimEvent]:

@@ -131,3 +131,19 @@ def test_deterministic_for_a_seed(robot, cell):
     assert np.array_equal(a, b) and np.array_equal(qa, qb)
     assert not np.array_equal(a, c)
     assert a[:, 0].mean() == pytest.approx(0.5, abs=0.15)  # free motion: bias plus noise only
+
+
+def test_sensor_reads_the_held_part_wrench_moved_to_its_origin_and_axes(robot, cell):
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01))
+    _at_grasp(robot, sim, cell, "big_rotor", np.array([0.001, 0.0, 0.0]))
+    sim.close_gripper()
+    for _ in range(10):
+        sim.step(np.zeros(7))
+    assert sim.held == "big_rotor"
+    f, tau = np.array([1.0, -2.0, 30.0]), np.array([0.1, 0.2, -0.3])
+    sim.wrench_world[:] = [*f, *tau]
+    sim._sense()
+    Ts, p = sim.T_world_sensor, sim.part_pose["big_rotor"][:3, 3]
+    R = Ts[:3, :3]
+    assert np.allclose(sim.ft[:3], R.T @ f)
+    assert np.allclose(sim.ft[3:], R.T @ (tau + np.cross(p - Ts[:3, 3], f)))
