@@ -104,6 +104,7 @@ class Simulator:
         self._shift = np.eye(6)            # sensor-axes moment transfer from the held part's origin
         self._ws_axes = np.zeros(6)
         self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
+        self._p_wb = self.T_wb[:3, 3].copy()
         self._tw = np.zeros(6)
         self.last_contact: Any = None
         self._kinematics()
@@ -116,12 +117,19 @@ class Simulator:
     def T_world_tcp(self) -> np.ndarray:
         return self.T_wb @ self.robot.pose(self.robot.tcp)
 
+    def _to_world(self, T_base: np.ndarray) -> np.ndarray:
+        """A fresh base-frame pose moved into the world frame (in place when the base is not rotated)."""
+        if self._rotated_base:
+            return self.T_wb @ T_base
+        T_base[:3, 3] += self._p_wb
+        return T_base
+
     def _kinematics(self) -> None:
         r = self.robot
         r.update(self.q)
-        np.matmul(self.T_wb, r.pose(r.ft_sensor), out=self.T_world_sensor)
+        self.T_world_sensor = self._to_world(r.pose(r.ft_sensor))
         if self.held is not None:
-            np.matmul(self.T_wb, r.pose(self._held_fid), out=self.part_pose[self.held])
+            self.part_pose[self.held] = self._to_world(r.pose(self._held_fid))
 
     # -- commands ------------------------------------------------------------------------------
     def close_gripper(self) -> None:

@@ -147,3 +147,23 @@ def test_sensor_reads_the_held_part_wrench_moved_to_its_origin_and_axes(robot, c
     R = Ts[:3, :3]
     assert np.allclose(sim.ft[:3], R.T @ f)
     assert np.allclose(sim.ft[3:], R.T @ (tau + np.cross(p - Ts[:3, 3], f)))
+
+
+def test_a_rotated_robot_base_moves_held_parts_and_the_sensor_consistently(robot, cell):
+    import math
+
+    from skills.world import FramedPose
+
+    world = cell.world.model_copy(update={"robot_base": FramedPose(
+        xyz=[0.1, -0.2, 0.05], wxyz=[math.cos(0.4), 0.0, 0.0, math.sin(0.4)], relative_to="world")})
+    sim = Simulator(robot, world, Q0, SimConfig(gripper_time=0.01))
+    T_part = _at_grasp(robot, sim, cell, "small_rotor")
+    sim.close_gripper()
+    for _ in range(10):
+        sim.step(np.zeros(7))
+    T_rel = np.linalg.inv(sim.T_world_tcp) @ T_part
+    for _ in range(200):
+        sim.step(np.array([0.3, -0.2, 0.1, 0.2, 0.0, 0.1, 0.4]))
+    assert np.allclose(sim.part_pose["small_rotor"], sim.T_world_tcp @ T_rel, atol=1e-12)
+    T_s = world.robot_base.matrix() @ sim.robot.fk(sim.q, sim.robot.ft_sensor)
+    assert np.allclose(sim.T_world_sensor, T_s)
