@@ -1,6 +1,7 @@
 """The contact model and the F/T sensor of the simulated cell.
 
-    from skills.contact import ContactModel, ContactParams, MaterialPair, FTSensor, PegInHole, ScrewThread, ContactResult
+    from skills.contact import (ContactModel, ContactParams, MaterialPair, FTSensor, PegInHole,
+                                ScrewThread, ContactResult)
 """
 from .exceptions import ContactError
 from .model import ContactModel

@@ -134,7 +134,8 @@ class ContactModel:
                 return names
         slab = self.broadphase_slab
         grown = ([c - slab for c in box[0]], [c + slab for c in box[1]])
-        names = [n for n, b in self._bodies.items() if n != held and n not in skip and b.overlaps(grown, self.mesh_margin)]
+        names = [n for n, b in self._bodies.items()
+                 if n != held and n not in skip and b.overlaps(grown, self.mesh_margin)]
         self._broadphase = (held, grown, names)
         return names
 

@@ -40,8 +40,9 @@ def bore_block(radius: float, depth: float, chamfer: float, sections: int, outer
 def plate_and_block(directory: Path) -> WorldModel:
     """A fixed plate (top face at z = 0) and a 40 mm cube to press on it (for the plane tests)."""
     directory.mkdir(parents=True, exist_ok=True)
-    plate = trimesh.creation.box(extents=(0.4, 0.4, 0.02), transform=trimesh.transformations.translation_matrix((0, 0, -0.01)))
-    block = trimesh.creation.box(extents=(0.04, 0.04, 0.04), transform=trimesh.transformations.translation_matrix((0, 0, 0.02)))
+    move = trimesh.transformations.translation_matrix
+    plate = trimesh.creation.box(extents=(0.4, 0.4, 0.02), transform=move((0, 0, -0.01)))
+    block = trimesh.creation.box(extents=(0.04, 0.04, 0.04), transform=move((0, 0, 0.02)))
     plate.export(directory / "plate.stl")
     block.export(directory / "block.stl")
     return WorldModel(
@@ -150,8 +151,10 @@ def pin_and_plate(directory: Path, sections: int = 128) -> WorldModel:
     the plate's underside, z down: out of the hole towards the pin)."""
     directory.mkdir(parents=True, exist_ok=True)
     r, R, c, t, L = PIN["radius"], PIN["hole_radius"], PIN["chamfer"], PIN["plate"], PIN["length"]
-    pin = trimesh.creation.revolve(np.array([(0.0, 0.0), (r, 0.0), (r, L - c), (r - c, L), (0.0, L)]), sections=sections)
-    plate = trimesh.creation.box(extents=(0.08, 0.08, t), transform=trimesh.transformations.translation_matrix((0, 0, t / 2)))
+    pin_profile = np.array([(0.0, 0.0), (r, 0.0), (r, L - c), (r - c, L), (0.0, L)])
+    pin = trimesh.creation.revolve(pin_profile, sections=sections)
+    plate = trimesh.creation.box(extents=(0.08, 0.08, t),
+                                 transform=trimesh.transformations.translation_matrix((0, 0, t / 2)))
     # the hole: chamfered at the underside (z = 0), where the pin enters
     cavity = trimesh.creation.revolve(np.array([(0.0, -0.01), (R + c + 0.01, -0.01), (R + c, 0.0), (R, c),
                                                 (R, t + 0.01), (0.0, t + 0.01)]), sections=sections)

@@ -2,11 +2,12 @@
 
 Peg and bore are meshed with equal sections starting at the same angle (FACTS.md: unequal
 sections give false collisions at small clearance), and the lateral offsets point at a vertex
-column, where the polygon and the circle coincide. FCL reports many triangle-pair contacts; the
-comparison looks, near each analytic contact (peg vertex or tip face against a hole surface), for FCL contacts with the same normal (within
-about 6°) and compares the deepest one's depth. FCL's contacts on the hole's edge circles are left
-out, and so are the analytic hole-edge-on-peg contacts: at an edge FCL's triangle-pair depth
-belongs to whichever pair of triangles happens to intersect (up to 50 % off), not to the feature.
+column, where the polygon and the circle coincide. FCL reports many triangle-pair contacts; near
+each analytic contact (a peg vertex or the tip face against a hole surface) the comparison looks
+for FCL contacts with the same normal (within about 6°) and compares the deepest one's depth.
+FCL's contacts on the hole's edge circles are left out, and so are the analytic hole-edge-on-peg
+contacts: at an edge FCL's triangle-pair depth belongs to whichever pair of triangles happens to
+intersect (up to 50 % off), not to the feature.
 """
 from __future__ import annotations
 
@@ -26,7 +27,8 @@ def bodies():
     peg = MeshBody("peg", tb.peg_mesh(R_PEG, DEPTH, CHAMFER, SECTIONS))
     hole = MeshBody("hole", tb.bore_block(R_HOLE, DEPTH, CHAMFER, SECTIONS, outer=0.06))
     pair = PegInHole("peg", "peg_tip", "hole", "hole_mouth", peg_radius=R_PEG, hole_radius=R_HOLE, hole_depth=DEPTH,
-                     peg_chamfer=CHAMFER, hole_chamfer=CHAMFER, peg_length=DEPTH, top_face_width=0.06 - R_HOLE - CHAMFER)
+                     peg_chamfer=CHAMFER, hole_chamfer=CHAMFER, peg_length=DEPTH,
+                     top_face_width=0.06 - R_HOLE - CHAMFER)
     # the peg mesh has its tip at its origin with the body along +z: its tip frame is a half turn about x
     pair.T_peg_part_frame = np.diag([1.0, -1.0, -1.0, 1.0])
     pair.T_hole_part_frame = np.eye(4)

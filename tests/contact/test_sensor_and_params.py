@@ -12,13 +12,13 @@ from skills.contact import testbed as tb
 def test_sensor_adds_bias_and_noise_deterministically_per_seed():
     bias = [0.5, -0.2, 1.0, 0.01, 0.0, -0.02]
     w = np.array([1.0, 2.0, 3.0, 0.1, 0.2, 0.3])
-    a = np.array([FTSensor(bias, (0.1, 0.01), seed=3).measure(w) for _ in range(1)])
-    s1, s2, s3 = FTSensor(bias, (0.1, 0.01), seed=3), FTSensor(bias, (0.1, 0.01), seed=3), FTSensor(bias, (0.1, 0.01), seed=4)
+    first = FTSensor(bias, (0.1, 0.01), seed=3).measure(w)
+    s1, s2, s3 = (FTSensor(bias, (0.1, 0.01), seed=s) for s in (3, 3, 4))
     m1 = np.array([s1.measure(w) for _ in range(4000)])
     m2 = np.array([s2.measure(w) for _ in range(4000)])
     m3 = np.array([s3.measure(w) for _ in range(4000)])
     assert np.array_equal(m1, m2) and not np.array_equal(m1, m3)
-    assert np.array_equal(a[0], m1[0])
+    assert np.array_equal(first, m1[0])
     assert np.allclose(m1.mean(axis=0), w + bias, atol=4 * 0.1 / np.sqrt(4000))
     assert np.allclose(m1.std(axis=0), [0.1] * 3 + [0.01] * 3, rtol=0.06)
     s1.reset()
