@@ -120,3 +120,24 @@ def test_package_meshes_agree_with_the_package_pair(package):
             same = (np.linalg.norm(pos - np.array(c.point), axis=1) < 3e-3) & (normal @ np.array(c.normal) > 0.995)
             assert same.any(), f"package {feature}: no FCL contact like {c.source}"
             assert depth[same].max() == pytest.approx(c.depth, rel=0.06, abs=3e-6)
+
+
+def test_random_wall_and_bottom_poses_agree_with_fcl(bodies):
+    """A fixed-seed sweep of offsets along vertex columns, depths and small tilts in the bore."""
+    peg, hole, pair = bodies
+    rng = np.random.default_rng(2018)
+    step = 2 * np.pi / SECTIONS
+    checked = 0
+    for _ in range(40):
+        angle = step * rng.integers(SECTIONS)
+        offset = rng.uniform(0.06e-3, 0.25e-3)
+        depth = rng.choice([rng.uniform(0.01, 0.18), DEPTH + rng.uniform(1e-5, 8e-5)])
+        T = peg_pose((offset * np.cos(angle), offset * np.sin(angle), -depth))
+        analytic = [c for c in pair.contacts(T, np.eye(4)) if c.source.split("/")[-1] in ("wall", "bottom")]
+        pos, fdepth, normal = fcl_contacts(peg, hole, T)
+        for c in analytic:
+            same = (np.linalg.norm(pos - np.array(c.point), axis=1) < 3e-3) & (normal @ np.array(c.normal) > 0.995)
+            assert same.any(), f"no FCL contact like {c.source} at offset {offset:.2e}, depth {depth:.4f}"
+            assert fdepth[same].max() == pytest.approx(c.depth, rel=0.03, abs=2e-6)
+            checked += 1
+    assert checked >= 40
