@@ -9,7 +9,9 @@ median and p99 are reported (the median over all steps is there too).
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 import time
 from typing import Any, Callable
 
@@ -57,6 +59,20 @@ def _at_the_bore(cell, qp_backend: str):
     spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.depth,
                              hole_frame=task.hole_frame)
     return cs, spec
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    """qpOASES prints its licence banner on stdout from C++; keep stdout clean for `--json`."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 WINDOWS = 3  # the run is cut into windows; the quietest one is reported (others share the 2 cores)
@@ -141,14 +157,17 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     cpu, _, _ = _measure(cell, "daqp", STEPS, clock=time.thread_time_ns)
     log(f"control:   the same in CPU time of this thread: median {cpu['median']} µs, p99 {cpu['p99']} µs")
     log(f"control: {STEPS // 3} steps with the same QP through casadi.conic ({BASELINE.split(':')[1]})")
-    base, base_contact, _ = _measure(cell, BASELINE, STEPS // 3)
+    with _stdout_to_stderr():
+        base, base_contact, _ = _measure(cell, BASELINE, STEPS // 3)
     log(f"control:   step median {base['median']} µs, p99 {base['p99']} µs")
-    base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 3, clock=time.thread_time_ns)
+    with _stdout_to_stderr():
+        base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 3, clock=time.thread_time_ns)
     log(f"control:   in CPU time: median {base_cpu['median']} µs, p99 {base_cpu['p99']} µs")
     log("control: a 10 s cylinder_insert at 1 kHz")
     rtf, rtf_cpu, event = _realtime_factor(cell)
     log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
-    solvers = _solvers(cell)
+    with _stdout_to_stderr():
+        solvers = _solvers(cell)
     log("control: the same QP per solver (µs per solve): " + ", ".join(f"{k} {v}" for k, v in solvers.items()))
     load = os.getloadavg()[0]
     log(f"control: load average during the run {load:.2f} on {os.cpu_count()} cores")
