@@ -15,14 +15,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
-import socket
 import sys
 import tempfile
-import threading
-import time
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 COMPRESSOR_MODEL = REPO_ROOT / "cad_samples" / "compressor" / "compressor.FCStd"
@@ -31,46 +27,6 @@ COMMITTED_PACKAGE = REPO_ROOT / "cad_samples" / "compressor" / "package"
 
 def _step(n: int, text: str) -> None:
     print(f"[{n}/4] {text}", file=sys.stderr, flush=True)
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@contextmanager
-def local_planner(data_dir: Path, timeout: float = 30.0) -> Iterator[str]:
-    """The planner API served by uvicorn on 127.0.0.1 in a background thread; yields its base URL."""
-    import httpx
-    import uvicorn
-
-    from assembly_service.app import create_app
-    from assembly_service.settings import Settings
-
-    port = _free_port()
-    settings = Settings.from_env({}, host="127.0.0.1", port=port, data_dir=data_dir)
-    app = create_app(settings)
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, name="arbench-planner", daemon=True)
-    thread.start()
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + timeout
-        while True:
-            try:
-                if httpx.get(f"{url}/healthz", timeout=2.0).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            if time.monotonic() > deadline or not thread.is_alive():
-                raise RuntimeError(f"the planner did not start on {url} within {timeout:.0f} s")
-            time.sleep(0.1)
-        yield url
-    finally:
-        server.should_exit = True
-        thread.join(timeout=10)
-        app.state.services.close()
 
 
 def export_compressor(out: Path, use_freecad: bool) -> Path:
@@ -97,9 +53,11 @@ def export_compressor(out: Path, use_freecad: bool) -> Path:
 
 
 def plan_on_local_planner(package_dir: Path, data_dir: Path) -> tuple[dict, dict, dict]:
+    from assembly_service.app.local_server import local_server
     from assembly_service.cli.plan import Progress, format_plan, run_plan
+    from assembly_service.settings import Settings
 
-    with local_planner(data_dir) as url:
+    with local_server(Settings.from_env({}, data_dir=data_dir)) as url:
         _step(3, f"planning on the arbench planner at {url}")
         assembly, precedence, plan = run_plan(package_dir, url, None, Progress(3))
     print(format_plan(assembly, precedence, plan), end="")

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from assembly_service.cli import main
-from tests.service.live import free_port, wait_healthy
+from assembly_service.app.local_server import free_port, wait_healthy
 from tests.service.packages import stack_package
 
 # The `arbench` console script's entry point, run by this interpreter (works without the script on PATH).

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from assembly_service.settings import Settings
-from tests.service.live import live_server
+from assembly_service.app.local_server import local_server as live_server
 from tests.service.packages import stack_package
 
 
