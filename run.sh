@@ -40,6 +40,9 @@ ensure_venv() {
     printf '%s' "$want" > "$stamp"
 }
 
+# psql as the postgres user, from / (that user may not be allowed into this checkout).
+as_postgres() { (cd / && runuser -u postgres -- "$@"); }
+
 # Starts Debian's PostgreSQL cluster on 127.0.0.1 and exports ARBENCH_TEST_POSTGRES_URL for the suite.
 ensure_postgres() {
     [ "$(id -u)" -eq 0 ] || { log "not root: the PostgreSQL run is skipped unless ARBENCH_TEST_POSTGRES_URL is set"; return 0; }
@@ -47,13 +50,14 @@ ensure_postgres() {
     local version
     version="$(ls /usr/lib/postgresql | sort -V | tail -n1)"
     pg_lsclusters -h | grep -q "^$version main" || pg_createcluster "$version" main >/dev/null
-    pg_ctlcluster "$version" main start 2>/dev/null || true
+    pg_ctlcluster "$version" main start >/dev/null 2>&1 || true  # already running is fine
     local port
     port="$(pg_lsclusters -h | awk -v v="$version" '$1==v && $2=="main" {print $3}')"
-    runuser -u postgres -- psql -q -p "$port" -h 127.0.0.1 -c "SELECT 1" >/dev/null 2>&1 || \
-        runuser -u postgres -- psql -q -p "$port" -c "SELECT 1" >/dev/null
-    runuser -u postgres -- psql -q -p "$port" -tc "SELECT 1 FROM pg_roles WHERE rolname='arbench'" | grep -q 1 || \
-        runuser -u postgres -- psql -q -p "$port" -c "CREATE ROLE arbench LOGIN PASSWORD 'arbench' CREATEDB"
+    local tries
+    for tries in $(seq 1 30); do pg_isready -q -h 127.0.0.1 -p "$port" && break; sleep 1; done
+    pg_isready -q -h 127.0.0.1 -p "$port" || { log "PostgreSQL did not start on 127.0.0.1:$port"; return 1; }
+    as_postgres psql -q -p "$port" -tc "SELECT 1 FROM pg_roles WHERE rolname='arbench'" | grep -q 1 || \
+        as_postgres psql -q -p "$port" -c "CREATE ROLE arbench LOGIN PASSWORD 'arbench' CREATEDB"
     export ARBENCH_TEST_POSTGRES_URL="postgresql+psycopg://arbench:arbench@127.0.0.1:$port/postgres"
     log "PostgreSQL $version on 127.0.0.1:$port"
 }
