@@ -48,6 +48,7 @@ class ContactModel:
         self.held: str | None = None
         self.broadphase_slab = 0.005  # m: how far the held part moves before its mesh neighbours are re-found
         self._broadphase: tuple | None = None
+        self._pair_cache: tuple | None = None  # (held part, its pairs), see _held_pairs
         self._anchors: dict[tuple, tuple[float, float, float]] = {}  # stick-spring stretch per contact key
 
     # --- state --------------------------------------------------------------------------------
@@ -116,30 +117,48 @@ class ContactModel:
         if body is not None:
             body.set_pose(T_held, lazy=True, copy=False)
             box = body.world_box()
-            for name in self._mesh_candidates(held, box, analytic):
+            for name in self._mesh_candidates(held, body, analytic):
                 other_body = self._bodies[name]
                 if other_body.overlaps(box, self.mesh_margin):
                     found.extend((c, name) for c in mesh_contacts(body, other_body, self.params.max_contacts,
                                                                 self.params.max_mesh_penetration))
         return found
 
-    def _mesh_candidates(self, held: str, box: tuple[list[float], list[float]], skip: set[str]) -> list[str]:
-        """Parts whose boxes come near a slab around the held part's box, re-found only once it leaves that slab."""
-        cached = self._broadphase
+    def _mesh_candidates(self, held: str, body: MeshBody, skip) -> list[str]:
+        """Parts whose boxes come near the held part wherever it turns, re-found once it moves a slab away.
+
+        The test box is the bounding sphere's box grown by the slab, around the centre where the list was
+        made: the held part's box stays inside it, at any orientation, while its centre stays within the slab.
+        """
+        (a, b, c), (cx, cy, cz) = body._rows[:3], body._center
+        x, y, z = (a[0] * cx + a[1] * cy + a[2] * cz + a[3], b[0] * cx + b[1] * cy + b[2] * cz + b[3],
+                   c[0] * cx + c[1] * cy + c[2] * cz + c[3])
+        cached, slab = self._broadphase, self.broadphase_slab
         if cached is not None and cached[0] == held:
-            (lo, hi), names = cached[1], cached[2]
-            (blo, bhi) = box
-            if (lo[0] <= blo[0] and lo[1] <= blo[1] and lo[2] <= blo[2]
-                    and bhi[0] <= hi[0] and bhi[1] <= hi[1] and bhi[2] <= hi[2]):
-                return names
-        slab = self.broadphase_slab
-        grown = ([c - slab for c in box[0]], [c + slab for c in box[1]])
-        names = [n for n, b in self._bodies.items()
-                 if n != held and n not in skip and b.overlaps(grown, self.mesh_margin)]
-        self._broadphase = (held, grown, names)
+            x0, y0, z0 = cached[1]
+            if abs(x - x0) <= slab and abs(y - y0) <= slab and abs(z - z0) <= slab:
+                return cached[2]
+        h = body.radius + slab
+        grown = ([x - h, y - h, z - h], [x + h, y + h, z + h])
+        names = [n for n, other in self._bodies.items()
+                 if n != held and n not in skip and other.overlaps(grown, self.mesh_margin)]
+        self._broadphase = (held, (x, y, z), names)
         return names
 
     # --- force law ----------------------------------------------------------------------------
+    def _held_pairs(self, held: str) -> list[tuple]:
+        """(pair, other part, +1 if the held part is the peg / -1 if the hole, coefficients), cached per held part."""
+        cached = self._pair_cache
+        if cached is None or cached[0] != held:
+            rows = []
+            for pair in self.pairs:
+                if pair.peg_part == held:
+                    rows.append((pair, pair.hole_part, 1.0, self.coefficients(held, pair.hole_part)))
+                elif pair.hole_part == held:
+                    rows.append((pair, pair.peg_part, -1.0, self.coefficients(held, pair.peg_part)))
+            cached = self._pair_cache = (held, rows)
+        return cached[1]
+
     def step(self, T_world_held: np.ndarray, twist_world, dt: float) -> ContactResult:
         """The contact wrench on the held part at pose T_world_held moving with twist (v, ω) over dt.
 
@@ -148,53 +167,89 @@ class ContactModel:
         if self.held is None:
             self._anchors.clear()
             return ContactResult(wrench=np.zeros(6))
-        T = np.asarray(T_world_held, dtype=float)
+        T = np.array(T_world_held, dtype=float)
         if T.shape != (4, 4):
             raise ContactError(f"step: T_world_held must be a 4x4 transform (got shape {T.shape})")
-        ox, oy, oz = T[:3, 3].tolist()
         tw = twist_world.tolist() if isinstance(twist_world, np.ndarray) else [float(c) for c in twist_world]
         if len(tw) != 6:
             raise ContactError(f"step: twist_world must have 6 entries (v, ω), got {len(tw)}")
+        held = self.held
+        poses = self._poses
+        poses[held] = T
+        # the geometry: (hits, coefficients, sign) per other part; sign -1 flips normals that push the peg
+        batches = []
+        analytic = []
+        for pair, other, sign, coeffs in self._held_pairs(held):
+            hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
+            hs = hits(T, poses[other]) if sign > 0 else hits(poses[other], T)
+            analytic.append(other)
+            if hs:
+                batches.append((hs, coeffs, sign))
+        rows = T.tolist()
+        body = self._bodies.get(held)
+        if body is not None:
+            body.T, body._rows, body._synced = T, rows, False  # the lazy set_pose: FCL only syncs on a query
+            names = self._mesh_candidates(held, body, analytic)
+            box = body.world_box() if names else None
+            for name in names:
+                other_body = self._bodies[name]
+                if other_body.overlaps(box, self.mesh_margin):
+                    raws = mesh_contacts(body, other_body, self.params.max_contacts, self.params.max_mesh_penetration)
+                    if raws:
+                        batches.append(([_hit(c) for c in raws], self.coefficients(held, name), 1.0))
+        if not batches:
+            self._anchors = {}
+            return ContactResult(wrench=np.zeros(6))
+        ox, oy, oz = rows[0][3], rows[1][3], rows[2][3]
         vx, vy, vz, wx, wy, wz = tw
         fx = fy = fz = tx = ty = tz = 0.0
-        contacts: list[Contact] = []
-        anchors = self._anchors
-        alive = set()
-        held = self.held
-        for raw, other in self.raw_contacts(T):
-            k = self.coefficients(held, other)
-            (px, py, pz), (nx, ny, nz) = raw.point, raw.normal
-            rx, ry, rz = px - ox, py - oy, pz - oz
-            # velocity of the held part's material point at the contact
-            ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
-            vn = ux * nx + uy * ny + uz * nz
-            fn = raw.scale * (k.stiffness * raw.depth - k.damping * vn)
-            if fn <= 0.0:
-                contacts.append(Contact(raw.point, raw.normal, raw.depth, 0.0, (0.0, 0.0, 0.0), False, raw.source))
-                continue
-            ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
-            d = anchors.get(raw.key)
-            if d is None:
-                dx, dy, dz = ux * dt, uy * dt, uz * dt
-            else:
-                dn = d[0] * nx + d[1] * ny + d[2] * nz  # keep the anchor in the current tangent plane
-                dx, dy, dz = d[0] - dn * nx + ux * dt, d[1] - dn * ny + uy * dt, d[2] - dn * nz + uz * dt
-            kt, ct = raw.scale * k.tangential_stiffness, raw.scale * k.tangential_damping
-            gx, gy, gz = -kt * dx - ct * ux, -kt * dy - ct * uy, -kt * dz - ct * uz
-            limit = k.mu * raw.mu_scale * fn
-            mag = math.sqrt(gx * gx + gy * gy + gz * gz)
-            sliding = mag > limit
-            if sliding:
-                f = limit / mag
-                gx, gy, gz = gx * f, gy * f, gz * f
-                dx, dy, dz = -gx / kt, -gy / kt, -gz / kt  # the anchor is dragged along
-            anchors[raw.key] = (dx, dy, dz)
-            alive.add(raw.key)
-            Fx, Fy, Fz = fn * nx + gx, fn * ny + gy, fn * nz + gz
-            fx, fy, fz = fx + Fx, fy + Fy, fz + Fz
-            tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
-            contacts.append(Contact(raw.point, raw.normal, raw.depth, fn, (gx, gy, gz), sliding, raw.source))
-        if len(alive) != len(anchors):
-            for key in [key for key in anchors if key not in alive]:
-                del anchors[key]
-        return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), contacts=contacts)
+        records = []
+        old, anchors = self._anchors, {}
+        for hs, k, sign in batches:
+            K, C, mu = k.stiffness, k.damping, k.mu
+            KT, CT = k.tangential_stiffness, k.tangential_damping
+            for h in hs:
+                px, py, pz, nx, ny, nz, depth, key, _, scale, mu_scale = h
+                if sign < 0.0:
+                    nx, ny, nz = -nx, -ny, -nz
+                rx, ry, rz = px - ox, py - oy, pz - oz
+                # velocity of the held part's material point at the contact
+                ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
+                vn = ux * nx + uy * ny + uz * nz
+                fn = scale * (K * depth - C * vn)
+                if fn <= 0.0:
+                    records.append((h, 0.0, 0.0, 0.0, 0.0, False, sign))
+                    continue
+                ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
+                d = anchors.get(key) or old.get(key)
+                if d is None:
+                    dx, dy, dz = ux * dt, uy * dt, uz * dt
+                else:
+                    dn = d[0] * nx + d[1] * ny + d[2] * nz  # keep the anchor in the current tangent plane
+                    dx, dy, dz = d[0] - dn * nx + ux * dt, d[1] - dn * ny + uy * dt, d[2] - dn * nz + uz * dt
+                kt, ct = scale * KT, scale * CT
+                gx, gy, gz = -kt * dx - ct * ux, -kt * dy - ct * uy, -kt * dz - ct * uz
+                limit = mu * mu_scale * fn
+                mag = math.sqrt(gx * gx + gy * gy + gz * gz)
+                sliding = mag > limit
+                if sliding:
+                    f = limit / mag
+                    gx, gy, gz = gx * f, gy * f, gz * f
+                    dx, dy, dz = -gx / kt, -gy / kt, -gz / kt  # the anchor is dragged along
+                anchors[key] = (dx, dy, dz)
+                Fx, Fy, Fz = fn * nx + gx, fn * ny + gy, fn * nz + gz
+                fx, fy, fz = fx + Fx, fy + Fy, fz + Fz
+                tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
+                records.append((h, fn, gx, gy, gz, sliding, sign))
+        self._anchors = anchors  # contacts that ended this step forget their anchors
+        return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), records=records)
+
+
+def _hit(c: RawContact) -> tuple:
+    """A RawContact as the flat tuple of PegInHole.hits."""
+    return (*c.point, *c.normal, c.depth, c.key, c.source, c.scale, c.mu_scale)
+
+
+def _raw_hits(pair):
+    """`hits` for a pair model that only has `contacts` (RawContact lists), e.g. ScrewThread."""
+    return lambda T_peg, T_hole: [_hit(c) for c in pair.contacts(T_peg, T_hole)]

@@ -116,6 +116,10 @@ class PegInHole:
         self._keys_peg = [(self.name, "peg_vertex", i) for i in range(len(self._peg_stations))]
         self._keys_hole = [(self.name, "hole_vertex", i) for i in range(len(self._hole_stations))]
         self._keys_face = [(self.name, "face", i) for i in range(face_points)]
+        self._hole_sources = [f"{self.kind}:{self.name}/{n}" for n in _HOLE_NAMES]
+        self._peg_sources = [f"{self.kind}:{self.name}/{n}" for n in _PEG_NAMES]
+        # below the bore wall, the nearest solid surface other than the wall is this far under -H
+        self._under_wall = 0.0 if self.through else top_face_width
         self._hole_cache_key: bytes | None = None
         self._hole_cache = None
 
@@ -163,8 +167,15 @@ class PegInHole:
             free = R if z <= -ch else R + (z + ch)
             if rho <= free:
                 return None
+            d = rho - R
+            if z <= -ch - d and d <= z + H + self._under_wall and d <= self._block[0] - rho:
+                return _WALL, d, R, z  # inside the wall, nearer it than the chamfer, the bottom or the block
         elif self.through:
             return None
+        else:  # below the bottom plane: under the bore (the bottom) or under the wall (the corner)
+            d = -H - z if rho < R else math.hypot(rho - R, z + H)
+            if d <= z + H + self.top_face_width and d <= self._block[0] - rho:
+                return _BOTTOM, d, (rho if rho < R else R), -H
         sg, d, qx, qy = _nearest(self._hole_segments, rho, z)
         return self._hole_labels[sg], d, qx, qy
 
@@ -175,28 +186,39 @@ class PegInHole:
         radius = self.r_tip + s if s < self.peg_chamfer else self.peg_radius
         if rho >= radius:
             return None
+        d = radius - rho
+        if s - self.peg_chamfer > d and d <= self.peg_length - s:
+            return _SIDE, d, radius, s  # inside the side, nearer it than the chamfer, the tip face or the top
         return _nearest(self._peg_segments, rho, s)
 
     def contacts(self, T_world_peg_part: np.ndarray, T_world_hole_part: np.ndarray) -> list[RawContact]:
         """Penetrations of the pair; normals push the PEG out, in world axes."""
+        return [RawContact((h[0], h[1], h[2]), (h[3], h[4], h[5]), h[6], h[7], h[8], h[9], h[10])
+                for h in self.hits(T_world_peg_part, T_world_hole_part)]
+
+    def hits(self, T_world_peg_part: np.ndarray, T_world_hole_part: np.ndarray) -> list[tuple]:
+        """`contacts()` as flat tuples (x, y, z, nx, ny, nz, depth, key, source, scale, mu_scale), world axes.
+
+        What the contact model's hot path reads: no objects per contact.
+        """
         if self.T_peg_part_frame is None:
             raise ContactError(f"{self.name}: bind(world) was not called")
         T_hw, Wh = self._hole_frame(T_world_hole_part)
         M = (T_hw @ T_world_peg_part @ self.T_peg_part_frame).tolist()
         px, py, pz = M[0][3], M[1][3], M[2][3]
         bx, by, bz = -M[0][2], -M[1][2], -M[2][2]  # from the tip into the peg body
-        out: list[RawContact] = []
+        out: list[tuple] = []
         L = self.peg_length
         if pz - self.peg_radius > 0.0 and pz + L * bz - self.peg_radius > 0.0:
             return out  # the whole peg is above the mouth plane
         (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = Wh[0], Wh[1], Wh[2]
-        name = self.name
+        hole_names, peg_names = self._hole_sources, self._peg_sources
 
-        def emit(x, y, z, nx, ny, nz, depth, key, feature, scale=1.0):
-            out.append(RawContact(
-                (r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty, r20 * x + r21 * y + r22 * z + tz),
-                (r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz),
-                depth, key, f"{self.kind}:{name}/{feature}", scale))
+        def emit(x, y, z, nx, ny, nz, depth, key, source, scale=1.0):
+            out.append((r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty,
+                        r20 * x + r21 * y + r22 * z + tz,
+                        r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz,
+                        depth, key, source, scale, 1.0))
 
         tb = math.hypot(bx, by)
         fallback = (-bx / tb, -by / tb) if tb > 1e-12 else (1.0, 0.0)
@@ -221,7 +243,7 @@ class PegInHole:
             sg, depth, qr, qz = hit
             dr = (qr - rho) / depth
             ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
-            emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_peg[i], _HOLE_NAMES[sg])
+            emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_peg[i], hole_names[sg])
 
         # 2) hole vertex rings against the peg's chamfer and side.
         if abs(bz) > 1e-9:
@@ -248,24 +270,40 @@ class PegInHole:
                 # the closest peg surface point; the peg moves so that it reaches the vertex
                 sx, sy, sz = px + cs * bx + cr * ex, py + cs * by + cr * ey, pz + cs * bz + cr * ez
                 emit(vx, vy, zv, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth, depth,
-                     self._keys_hole[i], _PEG_NAMES[sg])
+                     self._keys_hole[i], peg_names[sg])
 
         # 3) the tip face against the bottom, sampled around the tip rim.
         rt = self.r_tip
         lowest = pz - rt * math.sqrt(max(0.0, 1.0 - bz * bz))
-        if not self.through and lowest < -self.hole_depth + 1e-3:
+        H = self.hole_depth
+        if not self.through and lowest < -H + 1e-3:
             e1x, e1y, e1z, e2x, e2y, e2z = M[0][0], M[1][0], M[2][0], M[0][1], M[1][1], M[2][1]
-            scale = self._face_scale
+            scale, R, floor = self._face_scale, self.hole_radius, -H - 0.5 * self.top_face_width
+            bottom, keys, append = hole_names[_BOTTOM], self._keys_face, out.append
+            # the rim samples in world axes straight from the tip frame: world tip centre + rt (c e1 + s e2)
+            Pw = (r00 * px + r01 * py + r02 * pz + tx, r10 * px + r11 * py + r12 * pz + ty, r20 * px + r21 * py + r22 * pz + tz)
+            E1 = (r00 * e1x + r01 * e1y + r02 * e1z, r10 * e1x + r11 * e1y + r12 * e1z, r20 * e1x + r21 * e1y + r22 * e1z)
+            E2 = (r00 * e2x + r01 * e2y + r02 * e2z, r10 * e2x + r11 * e2y + r12 * e2z, r20 * e2x + r21 * e2y + r22 * e2z)
             for i, (c, s_) in enumerate(self._face_dirs):
-                X, Y, Z = px + rt * (c * e1x + s_ * e2x), py + rt * (c * e1y + s_ * e2y), pz + rt * (c * e1z + s_ * e2z)
+                cr, sr = rt * c, rt * s_
+                Z = pz + cr * e1z + sr * e2z
+                if Z >= -H:
+                    continue  # this rim point is above the bottom: no face contact there
+                X, Y = px + cr * e1x + sr * e2x, py + cr * e1y + sr * e2y
                 rho = math.hypot(X, Y)
+                if rho < R and Z > floor:  # in the bore's footprint, nearer the bottom than the base
+                    depth = -H - Z
+                    if depth > _EPS:
+                        append((Pw[0] + cr * E1[0] + sr * E2[0], Pw[1] + cr * E1[1] + sr * E2[1],
+                                Pw[2] + cr * E1[2] + sr * E2[2], r02, r12, r22, depth, keys[i], bottom, scale, 1.0))
+                    continue
                 hit = self._hole_sdf(rho, Z)
                 if hit is None or hit[0] not in (_BOTTOM, _BASE) or hit[1] <= _EPS:
                     continue
                 sg, depth, qr, qz = hit
                 dr = (qr - rho) / depth
                 ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
-                emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_face[i], _HOLE_NAMES[sg], scale)
+                emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_face[i], hole_names[sg], scale)
         return out
 
 

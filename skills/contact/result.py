@@ -1,7 +1,7 @@
 """What one contact step returns: the wrench on the held part and the contacts behind it."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,12 +31,35 @@ class Contact:
         return np.array([self.normal_force * n[i] + f[i] for i in range(3)])
 
 
-@dataclass(slots=True)
 class ContactResult:
-    """The contact wrench ON the held part, about its origin, in world axes: (fx, fy, fz, tx, ty, tz)."""
+    """The contact wrench ON the held part, about its origin, in world axes: (fx, fy, fz, tx, ty, tz).
 
-    wrench: np.ndarray
-    contacts: list[Contact] = field(default_factory=list)
+    `contacts` is built on first read: the simulator's hot path only reads the wrench, so a step
+    keeps flat records and makes the Contact objects only when someone asks for them.
+    """
+
+    __slots__ = ("wrench", "_contacts", "_records")
+
+    def __init__(self, wrench: np.ndarray, contacts: list[Contact] | None = None, *, records: list | None = None) -> None:
+        self.wrench = wrench
+        # records: (hit, normal_force, fx, fy, fz, sliding, sign) per contact, see ContactModel.step
+        self._records = records if contacts is None and records else None
+        self._contacts = contacts if contacts is not None else None if self._records else []
+
+    @property
+    def contacts(self) -> list[Contact]:
+        if self._contacts is None:
+            self._contacts = [Contact((h[0], h[1], h[2]), (s * h[3], s * h[4], s * h[5]), h[6], fn, (gx, gy, gz), sl, h[8])
+                              for h, fn, gx, gy, gz, sl, s in self._records]
+            self._records = None
+        return self._contacts
+
+    @contacts.setter
+    def contacts(self, value: list[Contact]) -> None:
+        self._contacts, self._records = value, None
+
+    def __repr__(self) -> str:
+        return f"ContactResult(wrench={self.wrench!r}, contacts={self.contacts!r})"
 
     @property
     def force(self) -> np.ndarray:
