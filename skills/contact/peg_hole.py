@@ -8,7 +8,8 @@ at the vertices: each peg vertex ring is tested against the hole profile and eac
 ring against the peg profile (the vertex of one against the surface of the other, as a mesh
 collision would). The ring's extreme point in the displacement direction is taken exactly, so
 tilts are exact too. The tip face on the bottom is sampled at `face_points` points around the
-tip rim, each carrying 1/n of the stiffness, so a flat seat has a rotational stiffness; the tip
+tip rim, each carrying 1/n of the stiffness, so a flat seat has a rotational stiffness (for any
+n >= 3 a fully seated face gets the same k·δ and k·r²/2 tilt stiffness: 4 is the default); the tip
 face resting on the top face (a lens of overlap near the rim) is carried by the tip ring's
 extreme point.
 
@@ -50,7 +51,7 @@ class PegInHole:
                  peg_radius: float, hole_radius: float, hole_depth: float,
                  peg_chamfer: float = 0.0, hole_chamfer: float = 0.0, peg_length: float | None = None,
                  peg_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True,
-                 tip_offset: float = 0.0, through: bool = False, face_points: int = 8,
+                 tip_offset: float = 0.0, through: bool = False, face_points: int = 4,
                  top_face_width: float | None = None, name: str | None = None) -> None:
         self.name = name or f"{peg_part}_in_{hole_part}"
         checks = {"peg_radius": peg_radius, "hole_radius": hole_radius, "hole_depth": hole_depth}
