@@ -137,7 +137,9 @@ class CompiledSkill:
         self.robot.update(self.sim.q)
         self.frames: dict[str, MovedFrame] = {}
         self.start_poses: dict[str, np.ndarray] = {}
-        self.admittance: list[tuple[Constraint, np.ndarray, np.ndarray, float, float, np.ndarray]] = []
+        # (constraint, gains, w_des, its dither's setpoints about x and y, amplitude, ω, feedforward)
+        self.admittance: list[tuple[Constraint, np.ndarray, np.ndarray, float, float, float, float,
+                                    np.ndarray | None]] = []
         self.w_des = np.zeros(6)
         self.task_frame: MovedFrame | None = None
         phases = spec.phases or []
@@ -206,7 +208,9 @@ class CompiledSkill:
             freq = float(a.dither.frequency) if a.dither else 0.0
             ff = None if a.feedforward is None else _vec(a.feedforward, 6, f"constraint '{c.name}'.feedforward")
             ff = None if ff is not None and not ff.any() else ff
-            self.admittance.append((k, gains, setpoint, amp, 2 * math.pi * freq, ff))
+            # its own w_des: the constant setpoint written once, the dither entries per step
+            self.admittance.append((k, gains, setpoint.copy(), float(setpoint[3]), float(setpoint[4]), amp,
+                                    2 * math.pi * freq, ff))
             self._bind_wrench(frame)
         return Task(k, out)
 
@@ -235,19 +239,21 @@ class CompiledSkill:
         def armed() -> bool:
             return ctx.t - t0 >= after
 
-        z0 = start[:3, 2].copy()
-        s0 = float(start[:3, 3] @ z0)
+        zx, zy, zz = start[:3, 2].tolist()
+        s0 = float(start[:3, 3] @ start[:3, 2])
 
-        def advance() -> float:  # along the start z, from the start
-            return float(frame.T[:3, 3] @ z0) - s0
+        def advance() -> float:  # along the start z, from the start (plain floats: run every step)
+            px, py, pz = frame.p
+            return px * zx + py * zy + pz * zz - s0
 
         if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth"):
             G = self.runner.goal_matrix(m.goal, frame)  # a hole frame, z out of the hole
-            gz = G[:3, 2].copy()
-            g0 = float(G[:3, 3] @ gz)
+            gx, gy, gz = G[:3, 2].tolist()
+            g0 = float(G[:3, 3] @ G[:3, 2])
 
             def depth() -> float:  # below the goal's origin, along −z_goal
-                return g0 - float(frame.T[:3, 3] @ gz)
+                px, py, pz = frame.p
+                return g0 - (px * gx + py * gy + pz * gz)
         else:
             depth = advance
 
@@ -274,22 +280,24 @@ class CompiledSkill:
             tt2 = tt * tt
             return lambda: (ctx.f2 > thr2 or ctx.t2 > tt2) and armed()
         if m.type == "travel_above":
-            return lambda: float(np.linalg.norm(frame.T[:3, 3] - start[:3, 3])) > thr
+            p0 = start[:3, 3].tolist()
+            return lambda: math.dist(frame.p, p0) > thr
         if m.type == "depth_reached":
             return lambda: depth() >= thr
         if m.type == "stalled":
             window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
-            hist = np.zeros(window)
-            state = {"i": 0}
+            hist = [0.0] * window  # a ring of the last `window` advances
+            state = [0]
             depth = math.inf if m.depth is None else float(m.depth)
 
             def check() -> bool:
                 a = advance()
-                i = state["i"]
-                state["i"] = i + 1
-                old = hist[i % window]
-                hist[i % window] = a
-                return i >= window and armed() and a < depth and a - old < thr
+                i = state[0]
+                state[0] = i + 1
+                j = i % window
+                old = hist[j]
+                hist[j] = a
+                return i >= window and ctx.t - t0 >= after and a < depth and a - old < thr
             return check
         if m.type == "torque_above":
             return lambda: abs(ctx.tz) > thr and armed()
@@ -298,16 +306,17 @@ class CompiledSkill:
             return lambda: abs(ctx.tz) > thr and armed() and depth() < expected
         if m.type == "drop_detected":
             window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
-            hist = np.zeros(window)
-            state = {"i": 0}
+            hist = [0.0] * window
+            state = [0]
 
             def check() -> bool:
                 a = advance()
-                i = state["i"]
-                state["i"] = i + 1
-                old = hist[i % window]
-                hist[i % window] = a
-                return i >= window and armed() and a - old >= thr
+                i = state[0]
+                state[0] = i + 1
+                j = i % window
+                old = hist[j]
+                hist[j] = a
+                return i >= window and ctx.t - t0 >= after and a - old >= thr
             return check
         if m.type == "gripper_done":
             n0 = len(sim.events)
@@ -337,29 +346,32 @@ class CompiledSkill:
             sim.open_gripper()
         event, outcome, fell_back = "max_duration", "failure", 0
         first: tuple[str, str, float] | None = None
-        depth_start = self.task_frame.T[:3, 3].copy() if self.task_frame is not None else None
-        depth_axis = self.task_frame.T[:3, 2].copy() if self.task_frame is not None else None
+        tf = self.task_frame
+        if tf is not None:
+            p0x, p0y, p0z = tf.T[:3, 3].tolist()
+            ax, ay, az = tf.T[:3, 2].tolist()
+        w_task, M_wrench = ctx.w_task, getattr(self, "M_wrench", None)
+        clik, admittance, monitors = self.clik, self.admittance, self.monitors
         n = 0
         for n in range(n_max + 1):
             t_start = clock()
-            ctx.t = n * dt
-            self.clik.update_kinematics(sim.q)
-            if self.task_frame is not None:
-                np.matmul(self.M_wrench, sim.ft, out=ctx.w_task)
-                fx, fy, fz, tx, ty, tz = ctx.w_task.tolist()  # monitors read these floats
+            t = ctx.t = n * dt
+            clik.update_kinematics(sim.q)
+            if tf is not None:
+                np.dot(M_wrench, sim.ft, out=w_task)
+                fx, fy, fz, tx, ty, tz = w_task.tolist()  # monitors read these floats
                 ctx.f2, ctx.t2, ctx.tz = fx * fx + fy * fy + fz * fz, tx * tx + ty * ty + tz * tz, tz
-            for k, gains, setpoint, amp, omega, ff in self.admittance:
-                w_des = self.w_des
-                w_des[:] = setpoint
-                if amp:  # dither: torque setpoints about task x and y, in quadrature
-                    w_des[3] = setpoint[3] + amp * math.sin(omega * ctx.t)
-                    w_des[4] = setpoint[4] + amp * math.cos(omega * ctx.t)
-                np.subtract(ctx.w_task, w_des, out=k.target)
-                k.target *= gains
+            for k, gains, w_des, s3, s4, amp, omega, ff in admittance:
+                if amp:  # dither: torque setpoints about task x and y, in quadrature (the rest is constant)
+                    w_des[3] = s3 + amp * math.sin(omega * t)
+                    w_des[4] = s4 + amp * math.cos(omega * t)
+                np.subtract(w_task, w_des, out=k.target)
+                np.multiply(k.target, gains, out=k.target)
                 if ff is not None:
                     k.target += ff
+                self.w_des = w_des
             hit = None
-            for m, check in self.monitors:
+            for m, check in monitors:
                 if check():
                     hit = m
                     break
@@ -367,27 +379,29 @@ class CompiledSkill:
                 if self.phase < len(self.phase_defs) - 1 and hit.event == "next":
                     self.phase += 1
                     self._build_phase()
+                    clik, admittance, monitors = self.clik, self.admittance, self.monitors
                 else:
-                    first = (hit.event, hit.outcome, ctx.t)
+                    first = (hit.event, hit.outcome, t)
                     if stop_on_event:
                         break
-            qd = self.clik.step(sim.q)
-            if self.clik.qp is not None and self.clik.qp.fell_back:
+            qd = clik.step(sim.q)
+            if clik.qp is not None and clik.qp.fell_back:
                 fell_back += 1
             row = log[n]
-            row[0] = ctx.t
+            row[0] = t
             row[1:8] = sim.q
-            row[8:14] = ctx.w_task
-            if self.task_frame is not None:
-                if self.admittance:  # its Jacobian is the task-frame twist Jacobian already
-                    np.matmul(self.admittance[0][0].J, qd, out=row[14:20])
+            row[8:14] = w_task
+            if tf is not None:
+                if admittance:  # its Jacobian is the task-frame twist Jacobian already
+                    np.dot(admittance[0][0].J, qd, out=row[14:20])
                 else:
-                    np.matmul(self.task_frame.J, qd, out=ctx.v_task)
-                    R = self.task_frame.T[:3, :3]
+                    np.dot(tf.J, qd, out=ctx.v_task)
+                    R = tf.T[:3, :3]
                     row[14:17] = ctx.v_task[:3] @ R
                     row[17:20] = ctx.v_task[3:] @ R
                 row[20:26] = self.w_des
-                row[26] = (self.task_frame.T[:3, 3] - depth_start) @ depth_axis
+                px, py, pz = tf.p
+                row[26] = (px - p0x) * ax + (py - p0y) * ay + (pz - p0z) * az
             sim.step(qd)
             if step_ns is not None and n < len(step_ns):
                 step_ns[n] = clock() - t_start

@@ -30,34 +30,31 @@ class Clik:
                  limit_gain: float = 10.0, limit_margin: float = 0.02, velocity_scale: float = 0.95,
                  c: float = 1e-3, qp_backend: str = "daqp") -> None:
         self.robot, self.tasks, self.frames, self.solver = robot, tasks, frames, solver
+        self._frame_updates = [f.update for f in frames]
         self.limit_gain, self.margin = limit_gain, limit_margin
         self.v_max = robot.v_max * velocity_scale
         self.constraints = [t.constraint for t in tasks]
+        self._evaluate = [(t.output.evaluate, t.constraint) for t in tasks]
         self.qp = QPController(robot.nq, 0, self.constraints, c=c, backend=qp_backend) if solver == "qp" else None
-        # the q̇ bounds are written straight into the QP's bound arrays
-        self.lo = self.qp.bounds_lo if self.qp is not None else np.zeros(robot.nq)
-        self.hi = self.qp.bounds_hi if self.qp is not None else np.zeros(robot.nq)
+        # the q̇ bounds [lo; hi] are written straight into the QP's bound arrays, as one (2, nq) view
+        self._b = self.qp.bounds_q if self.qp is not None else np.zeros((2, robot.nq))
+        self.lo, self.hi = self._b[0], self._b[1]
         self._kq = np.zeros(robot.nq)
         self._vlo = -self.v_max
-        self._lo0 = limit_gain * (robot.q_min + limit_margin)
-        self._hi0 = limit_gain * (robot.q_max - limit_margin)
+        self._b0 = np.stack([limit_gain * (robot.q_min + limit_margin), limit_gain * (robot.q_max - limit_margin)])
 
     def bounds(self, q: np.ndarray) -> None:
         """lo, hi = clip(K_l(q_lim ∓ margin − q), ±v_max): lo ≤ hi always; outside a limit it steers back."""
-        kq = self._kq
+        kq, b = self._kq, self._b
         np.multiply(q, self.limit_gain, out=kq)
-        lo, hi = self.lo, self.hi
-        np.subtract(self._lo0, kq, out=lo)  # ufuncs: np.clip's Python wrapper costs more than two calls
-        np.maximum(lo, self._vlo, out=lo)
-        np.minimum(lo, self.v_max, out=lo)
-        np.subtract(self._hi0, kq, out=hi)
-        np.maximum(hi, self._vlo, out=hi)
-        np.minimum(hi, self.v_max, out=hi)
+        np.subtract(self._b0, kq, out=b)  # ufuncs on both rows at once: np.clip's wrapper costs more
+        np.maximum(b, self._vlo, out=b)
+        np.minimum(b, self.v_max, out=b)
 
     def step(self, q: np.ndarray) -> np.ndarray:
         """q̇ for the current q; outputs must already see robot.update(q) and the frames updated."""
-        for t in self.tasks:
-            t.output.evaluate(t.constraint)
+        for evaluate, k in self._evaluate:
+            evaluate(k)
         self.bounds(q)
         if self.qp is not None:
             return self.qp.solve()[: self.robot.nq]
@@ -65,5 +62,5 @@ class Clik:
 
     def update_kinematics(self, q: np.ndarray) -> None:
         self.robot.update(q)
-        for f in self.frames:
-            f.update()
+        for update in self._frame_updates:
+            update()

@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 
 from skills.control.constraints import Constraint
-from skills.robot.model import RobotModel
+from skills.robot.model import LWA, RobotModel
 
 
 def skew(r: np.ndarray) -> np.ndarray:
@@ -34,11 +34,14 @@ class MovedFrame:
             self.fid = robot.attach_frame(f"moved_{fid}_{key}", fid, self.offset)
         self.T = np.eye(4)
         self.J = np.zeros((6, robot.nq))
+        self.p = [0.0, 0.0, 0.0]  # the origin as floats, for the monitors' plain-float arithmetic
 
     def update(self) -> None:
         # fresh arrays from Pinocchio each call: rebinding is cheaper than copying (readers use .T/.J)
-        self.T = self.robot.pose(self.fid)
-        self.J = self.robot.jacobian(self.fid)
+        r = self.robot
+        T = self.T = pin.updateFramePlacement(r.model, r.data, self.fid).homogeneous  # = r.pose, inlined
+        self.J = pin.getFrameJacobian(r.model, r.data, self.fid, LWA)  # = r.jacobian
+        self.p = T[:3, 3].tolist()
 
 
 class FramePosition:
@@ -85,19 +88,15 @@ class FrameTwist:
     def __init__(self, frame: MovedFrame, axes: slice | list[int] = slice(0, 6)) -> None:
         self.frame, self.axes = frame, axes
         self.all_axes = axes == slice(0, 6) if isinstance(axes, slice) else list(axes) == list(range(6))
-        self._full = np.zeros((6, frame.J.shape[1]))
 
     def evaluate(self, k: Constraint) -> None:
-        R = self.frame.T[:3, :3]
-        n = self.frame.J.shape[1]
+        frame = self.frame
+        # Rᵀ·J in base axes is Pinocchio's LOCAL Jacobian: one call instead of two products
+        J = frame.robot.jacobian_local(frame.fid)
         if self.all_axes:
-            np.matmul(R.T, self.frame.J[:3], out=k.J[:3, :n])
-            np.matmul(R.T, self.frame.J[3:], out=k.J[3:, :n])
-            return
-        full = self._full
-        np.matmul(R.T, self.frame.J[:3], out=full[:3])
-        np.matmul(R.T, self.frame.J[3:], out=full[3:])
-        k.J[:, :n] = full[self.axes]
+            k.J[:, : J.shape[1]] = J
+        else:
+            k.J[:, : J.shape[1]] = J[self.axes]
 
 
 class WorldTwist:

@@ -28,6 +28,7 @@ class QPController:
         """backend: "daqp" (default), or "casadi:<conic plugin>" (the benchmark's baseline)."""
         self.nq, self.nx, self.nz = nq, nx, nq + nx
         self.constraints = constraints
+        self._bands = [k.band for k in constraints]
         self.c = c
         self.hard_fallback_weight = hard_fallback_weight
         soft_eq = [k for k in constraints if not k.hard and k.is_equality]
@@ -42,11 +43,13 @@ class QPController:
         m = self.n_slack + self.n_hard
         self.n, self.m = n, m
         # soft-equality block, condensed into the Hessian
-        self.JE = np.zeros((m_e, nz))
-        self.bE = np.zeros(m_e)
+        # [J_E | b_E] in one buffer, so that one product gives both the Hessian's and the gradient's part:
+        # X = −[J_E | b_E]ᵀ W_E [J_E | b_E] holds −J_EᵀW_E J_E (top left) and −b_EᵀW_E J_E (last row)
+        self.JEb = np.zeros((m_e, nz + 1))
+        self.JE, self.bE = self.JEb[:, :nz], self.JEb[:, nz]
         self.wE = np.zeros(m_e)
-        self.JEw = np.zeros((m_e, nz))
-        self.JtJ = np.zeros((nz, nz))
+        self.JEw = np.zeros((m_e, nz + 1))
+        self.X = np.zeros((nz + 1, nz + 1))
         # solver arrays
         self.H0 = np.zeros((n, n))
         w = np.concatenate([np.broadcast_to(np.asarray(w_qdot, float), (nq,)),
@@ -55,14 +58,16 @@ class QPController:
         self.H = np.zeros((n, n))
         self.f = np.zeros(n)
         self.A = np.zeros((m, n))
-        self.bu = np.zeros(n + m)  # first n entries are simple bounds on z and the slacks
-        self.bl = np.zeros(n + m)
+        # first n entries are simple bounds on z and the slacks; one buffer so both q̇ bounds are one view
+        self.bounds = np.zeros((2, n + m))
+        self.bl, self.bu = self.bounds[0], self.bounds[1]
         self.bu[nz:n] = np.inf
         self.bl[nz:n] = -np.inf
         self.sense = np.zeros(n + m, dtype=np.int32)
         row = 0
         for k in soft_eq:
-            self._bind(k, self.JE[row: row + k.dim], self.bE[row: row + k.dim], self.bE[row: row + k.dim])
+            b = self.bE[row: row + k.dim]
+            self._bind(k, self.JE[row: row + k.dim], b, b)  # one view: band() writes ė_d once
             self.wE[row: row + k.dim] = 2.0 * (1.0 + c) * k.w
             row += k.dim
         row = 0
@@ -79,6 +84,13 @@ class QPController:
             row += k.dim
         self.bounds_lo = self.bl[:nz]  # views: the caller writes the q̇ bounds here
         self.bounds_hi = self.bu[:nz]
+        self.bounds_q = self.bounds[:, :nz]  # [lo; hi] of q̇ as one (2, nz) view
+        self._neg_wE = -self.wE[:, None]
+        self._X_H, self._X_f = self.X[:nz, :nz], self.X[nz, :nz]
+        self._H_z = self.H[:nz, :nz]
+        self._one_block = self.n == nz
+        if self._one_block:
+            self.f = self._X_f  # no slacks: the gradient is X's last row itself (a contiguous view)
         self.z = np.zeros(n)
         self.fell_back = False  # the last solve needed the softened fallback
         self.backend = backend
@@ -99,36 +111,35 @@ class QPController:
         k.J, k.lo, k.hi = J, lo, hi
 
     def solve(self) -> np.ndarray:
-        """z = [q̇; ẋ; ε] from the constraints' current e, J and bounds (a view, reused)."""
+        """z = [q̇; ẋ; ε] from the constraints' current e, J and bounds (a fresh array each solve)."""
         nz = self.nz
-        for k in self.constraints:
-            k.band()
-        H, f = self.H, self.f
-        np.multiply(self.JE, self.wE[:, None], out=self.JEw)
-        np.matmul(self.JEw.T, self.JE, out=self.JtJ)
-        if self.n == nz:
-            np.add(self.H0, self.JtJ, out=H)
+        for band in self._bands:
+            band()
+        H, f, JEw = self.H, self.f, self.JEw
+        np.multiply(self.JEb, self._neg_wE, out=JEw)
+        np.dot(JEw.T, self.JEb, out=self.X)
+        if self._one_block:
+            np.subtract(self.H0, self._X_H, out=H)
         else:
             H[:] = self.H0
-            H[:nz, :nz] += self.JtJ
-        np.matmul(self.bE, self.JEw, out=f[:nz])
-        np.negative(f, out=f)
+            self._H_z -= self._X_H
+            f[:nz] = self._X_f  # the slacks' entries stay 0
         if self._conic is not None:
-            self.z[:] = self._solve_casadi()
+            self.z = self._solve_casadi()
             return self.z
         x, _, flag, _ = daqp.solve(H, f, self.A, self.bu, self.bl, self.sense)
         self.fell_back = flag not in DAQP_OPTIMAL
         if self.fell_back:
             x = self._soft_fallback()
-        self.z[:] = x
-        return self.z
+        self.z = x  # rebound: DAQP returns a fresh array
+        return x
 
     def _solve_casadi(self) -> np.ndarray:
         n = self.n
         sol = self._conic(h=self.H, g=self.f, a=self.A, lbx=self.bl[:n], ubx=self.bu[:n],
                           lba=self.bl[n:], uba=self.bu[n:])
         self.fell_back = False
-        return np.asarray(sol["x"]).reshape(-1)
+        return np.array(sol["x"], dtype=float).reshape(-1)
 
     def _soft_fallback(self) -> np.ndarray:
         """Hard rows infeasible: penalise them instead; the q̇ bounds stay hard (always feasible)."""

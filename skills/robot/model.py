@@ -11,6 +11,7 @@ from skills.robot import urdf as U
 
 URDF_PATH = Path(__file__).with_name("iiwa14_gripper.urdf")
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+LOCAL = pin.ReferenceFrame.LOCAL
 
 
 @dataclass
@@ -79,6 +80,10 @@ class RobotModel:
     def jacobian(self, fid: int) -> np.ndarray:
         """6xN Jacobian [v of frame origin; ω] in base axes, after `update`."""
         return pin.getFrameJacobian(self.model, self.data, fid, LWA)
+
+    def jacobian_local(self, fid: int) -> np.ndarray:
+        """6xN Jacobian [v of frame origin; ω] in the frame's own axes, after `update`."""
+        return pin.getFrameJacobian(self.model, self.data, fid, LOCAL)
 
     def fk(self, q: np.ndarray, fid: int | None = None) -> np.ndarray:
         """Pose of a frame (default the TCP) at q, standalone."""

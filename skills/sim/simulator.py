@@ -75,6 +75,21 @@ class Gripper:
         return None
 
 
+def _outside_speed(v: list[float], v_max: list[float]) -> bool:
+    """Any |v_i| > v_max_i (a plain loop: cheaper than numpy's reductions for 7 values)."""
+    for x, m in zip(v, v_max):
+        if x > m or -x > m:
+            return True
+    return False
+
+
+def _outside_range(q: list[float], limits: list[tuple[float, float]]) -> bool:
+    for x, (lo, hi) in zip(q, limits):
+        if x < lo or x > hi:
+            return True
+    return False
+
+
 class Simulator:
     def __init__(self, robot: RobotModel, world: WorldModel, q0: np.ndarray, config: SimConfig | None = None,
                  contact: ContactLike | None = None, sensor: SensorLike | None = None,
@@ -99,13 +114,23 @@ class Simulator:
         self.wrench_world = np.zeros(6)   # on the held part, about its origin, world axes
         self.wrench_sensor = np.zeros(6)  # true wrench at the sensor origin, sensor axes
         self.ft = np.zeros(6)             # the sensor's reading
-        self.T_world_sensor = np.eye(4)
+        self._T_base_sensor = np.eye(4)
         self._held_fid = -1              # a Pinocchio frame at the held part's origin, fixed to the TCP
         self._shift = np.eye(6)            # sensor-axes moment transfer from the held part's origin
         self._ws_axes = np.zeros(6)
         self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
         self._p_wb = self.T_wb[:3, 3].copy()
         self._tw = np.zeros(6)
+        self._ww2 = self.wrench_world.reshape(2, 3)  # [f; τ] as rows, for one product with R
+        self._wa2 = self._ws_axes.reshape(2, 3)
+        self._tw2 = self._tw.reshape(2, 3)
+        # plain floats for the per-step checks (pydantic attributes and tiny numpy reductions cost more)
+        self._dt = float(self.cfg.dt)
+        tau = float(self.cfg.lag_time_constant)
+        self._lag = self._dt / (tau + self._dt) if tau > 0 else 0.0
+        self._v_max = self.robot.v_max.tolist()
+        self._q_lim = list(zip(self.robot.q_min.tolist(), self.robot.q_max.tolist()))
+        self._qstep = np.zeros(self.robot.nq)
         self.last_contact: Any = None
         self._kinematics()
 
@@ -117,6 +142,10 @@ class Simulator:
     def T_world_tcp(self) -> np.ndarray:
         return self.T_wb @ self.robot.pose(self.robot.tcp)
 
+    @property
+    def T_world_sensor(self) -> np.ndarray:
+        return self._to_world(self._T_base_sensor.copy())
+
     def _to_world(self, T_base: np.ndarray) -> np.ndarray:
         """A fresh base-frame pose moved into the world frame (in place when the base is not rotated)."""
         if self._rotated_base:
@@ -127,7 +156,7 @@ class Simulator:
     def _kinematics(self) -> None:
         r = self.robot
         r.update(self.q)
-        self.T_world_sensor = self._to_world(r.pose(r.ft_sensor))
+        self._T_base_sensor = r.pose(r.ft_sensor)  # the world pose only on demand: _sense needs R
         if self.held is not None:
             self.part_pose[self.held] = self._to_world(r.pose(self._held_fid))
 
@@ -140,24 +169,24 @@ class Simulator:
 
     def step(self, qd_des: np.ndarray) -> None:
         """Advance one control period with the commanded joint velocity."""
-        dt, r = self.cfg.dt, self.robot
+        dt, r = self._dt, self.robot
         cmd = qd_des if isinstance(qd_des, np.ndarray) else np.asarray(qd_des, dtype=float)
         if self._delay:
             self._delay.append(cmd.copy())
             cmd = self._delay.popleft()
-        if self.cfg.lag_time_constant > 0:
-            a = dt / (self.cfg.lag_time_constant + dt)
-            qd = self.qd + a * (cmd - self.qd)
+        if self._lag:
+            qd = self.qd + self._lag * (cmd - self.qd)
         else:
             qd = cmd.copy()
-        over = np.abs(qd) > r.v_max
-        if over.any():
+        if _outside_speed(qd.tolist(), self._v_max):
+            over = np.abs(qd) > r.v_max
             for j in np.flatnonzero(over):
                 self.events.append(SimEvent(self.t, "velocity_limit", {"joint": int(j), "commanded": float(qd[j])}))
             np.clip(qd, -r.v_max, r.v_max, out=qd)
-        q_next = self.q + qd * dt
-        out = (q_next < r.q_min) | (q_next > r.q_max)
-        if out.any():
+        q_next = np.multiply(qd, dt, out=self._qstep)
+        q_next = q_next + self.q
+        if _outside_range(q_next.tolist(), self._q_lim):
+            out = (q_next < r.q_min) | (q_next > r.q_max)
             for j in np.flatnonzero(out):
                 self.events.append(SimEvent(self.t, "position_limit", {"joint": int(j), "would_reach": float(q_next[j])}))
             np.clip(q_next, r.q_min, r.q_max, out=q_next)
@@ -225,9 +254,9 @@ class Simulator:
             r = self.robot
             T_h = self.part_pose[self.held]
             tw = self._tw  # [v of the part's origin; ω], base axes, then world axes
-            np.matmul(r.jacobian(self._held_fid), self.qd, out=tw)
+            np.dot(r.jacobian(self._held_fid), self.qd, out=tw)
             if self._rotated_base:
-                np.matmul(tw.reshape(2, 3), self.R_wb.T, out=tw.reshape(2, 3))
+                np.dot(self._tw2.copy(), self.R_wb.T, out=self._tw2)
             res = self.contact.step(T_h, tw, dt)
             self.last_contact = res
             self.wrench_world[:] = res.wrench
@@ -235,10 +264,14 @@ class Simulator:
 
     def _sense(self) -> None:
         """Move the held part's wrench to the sensor origin and axes; add the sensor's noise and bias."""
-        ws, wa = self.wrench_sensor, self._ws_axes
-        np.matmul(self.wrench_world.reshape(2, 3), self.T_world_sensor[:3, :3], out=wa.reshape(2, 3))  # Rᵀf, Rᵀτ
-        np.matmul(self._shift, wa, out=ws)  # τ_s = Rᵀτ + r_s × Rᵀf
-        self.ft[:] = self.wrench_sensor if self.sensor is None else self.sensor.measure(self.wrench_sensor)
+        ws = self.wrench_sensor
+        R = self._T_base_sensor[:3, :3]
+        if self._rotated_base:
+            R = self.R_wb @ R
+        np.dot(self._ww2, R, out=self._wa2)  # Rᵀf, Rᵀτ
+        np.dot(self._shift, self._ws_axes, out=ws)  # τ_s = Rᵀτ + r_s × Rᵀf
+        # rebound, not copied: readers take sim.ft afresh each step
+        self.ft = ws.copy() if self.sensor is None else self.sensor.measure(ws)
 
     def violations(self) -> list[SimEvent]:
         return [e for e in self.events if e.kind in ("position_limit", "velocity_limit")]
