@@ -1,11 +1,14 @@
-"""Benchmark of the contact model's hot path, beside FCL on the same geometry in the same run.
+"""Benchmark of the contact model's hot path, phase by phase, beside FCL on the same geometry in the same run.
 
     .venv/bin/python -m skills.contact.bench          # human-readable
     .venv/bin/python -m skills.contact.bench --json
 
-`run(log)` follows `arbench bench`'s suite protocol. The poses walk the big rotor of the committed
-compressor package down its bore with a 3 mrad tilt in two-point contact (the insertion's steady
-state); the baseline is python-fcl mesh-mesh collide on the package meshes for the same poses.
+`run(log)` follows `arbench bench`'s suite protocol. The big rotor of the committed compressor package
+is stepped through every phase of an insertion, 64 poses each (depths along the bore): above the mouth,
+clear inside the bore, one-point wall contact (the tip), two-point contact (tip on one wall, mouth edge
+on the other side: the insertion's steady state), and resting on the bottom (the tip face on the bottom
+and the tip ring on the wall). The baseline is python-fcl mesh-mesh collide on the package meshes for
+the two-point poses. `contact_step_us` is the two-point phase (the figure the older runs reported).
 """
 from __future__ import annotations
 
@@ -31,6 +34,20 @@ def _timed(fn: Callable[[], object], repeats: int) -> dict[str, float]:
     return {"median": round(float(np.median(us)), 2), "p99": round(float(np.percentile(us, 99)), 2)}
 
 
+def _phases(world, pair) -> dict[str, list[np.ndarray]]:
+    """64 poses of the peg per phase: (height of the tip above the mouth, lateral offset, tilt) along the bore."""
+    H = pair.hole_depth
+    along = np.linspace(0.1, 0.102, 64)  # 2 mm: 64 steps of a 33 mm/s insertion at 1 kHz
+    seat = np.linspace(2e-5, 8e-5, 64)  # how far the tip face is pressed into the bottom
+    return {
+        "free_space": [tb.pose_above(world, pair, h) for h in np.linspace(0.01, 0.012, 64)],
+        "in_bore_clear": [tb.pose_above(world, pair, -d) for d in along],
+        "one_point_wall": [tb.pose_above(world, pair, -d, (6e-5, 0.0), (0.0, -0.0005)) for d in along],
+        "two_point_wall": [tb.pose_above(world, pair, -d, (6e-5, 0.0), (0.0, 0.003)) for d in along],
+        "bottom": [tb.pose_above(world, pair, -H - s, (6e-5, 0.0), (0.0, 0.0003)) for s in seat],
+    }
+
+
 def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
     world, inserts = tb.package_world()
     pair = tb.package_pair(inserts["big_rotor"])
@@ -39,28 +56,34 @@ def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
     analytic = ContactModel(world, ContactParams(), [pair])
     meshes = ContactModel(world, ContactParams(max_contacts=64))
     for m in (analytic, meshes):
-        m.set_part_pose("lid", away)
+        for i, part in enumerate(("lid", "small_rotor")):  # out of the way, as on the cell's shelf
+            T_away = away.copy()
+            T_away[0, 3] = 0.4 * i
+            m.set_part_pose(part, T_away)
         m.set_held("big_rotor")
-    depths = np.linspace(0.02, 0.18, 64)
-    poses = [tb.pose_above(world, pair, -d, (6e-5, 0.0), (0.0, 0.003)) for d in depths]
-    free = tb.pose_above(world, pair, 0.05)
     twist = np.array([0.0, 0.0, -0.03, 0.0, 0.0, 0.0])
     T_hole = analytic.part_pose("housing")
-    n_contacts = np.mean([len(analytic.step(T, twist, 1e-3).contacts) for T in poses])
-    log(f"contact bench: {len(poses)} poses of the big rotor in two-point contact, {n_contacts:.1f} contacts each")
-
+    phases = _phases(world, pair)
+    figures: dict = {"phases_us": {}}
+    log(f"contact bench: the big rotor, {len(phases)} phases x 64 poses, {repeats} steps each")
+    for name, poses in phases.items():
+        analytic.reset()
+        n = float(np.mean([len(analytic.step(T, twist, 1e-3).contacts) for T in poses]))
+        it = iter(range(10**9))
+        stats = _timed(lambda: analytic.step(poses[next(it) % 64], twist, 1e-3), repeats)
+        figures["phases_us"][name] = {**stats, "contacts": round(n, 2)}
+        log(f"  ContactModel.step {name:15s} median {stats['median']:7.1f} us  p99 {stats['p99']:7.1f} us  "
+            f"({n:.1f} contacts)")
+    two_point = phases["two_point_wall"]
     it = iter(range(10**9))
-    figures = {
-        "peg_in_hole_query_us": _timed(lambda: pair.contacts(poses[next(it) % 64], T_hole), repeats),
-        "contact_step_us": _timed(lambda: analytic.step(poses[next(it) % 64], twist, 1e-3), repeats),
-        "free_space_step_us": _timed(lambda: analytic.step(free, twist, 1e-3), repeats),
-        "fcl_mesh_step_us": _timed(lambda: meshes.step(poses[next(it) % 64], twist, 1e-3), max(50, repeats // 40)),
-    }
-    log(f"  analytic PegInHole query   median {figures['peg_in_hole_query_us']['median']:8.1f} us")
-    log(f"  ContactModel.step          median {figures['contact_step_us']['median']:8.1f} us  "
-        f"p99 {figures['contact_step_us']['p99']:8.1f} us")
-    log(f"  free space step            median {figures['free_space_step_us']['median']:8.1f} us")
-    log(f"  baseline: FCL mesh step    median {figures['fcl_mesh_step_us']['median']:8.1f} us")
+    figures["peg_in_hole_query_us"] = _timed(lambda: pair.hits(two_point[next(it) % 64], T_hole), repeats)
+    figures["contact_step_us"] = {k: figures["phases_us"]["two_point_wall"][k] for k in ("median", "p99")}
+    figures["free_space_step_us"] = {k: figures["phases_us"]["free_space"][k] for k in ("median", "p99")}
+    figures["fcl_mesh_step_us"] = _timed(lambda: meshes.step(two_point[next(it) % 64], twist, 1e-3),
+                                         max(50, repeats // 40))
+    log(f"  analytic PegInHole query (two-point, geometry only) median {figures['peg_in_hole_query_us']['median']:.1f} us")
+    log(f"  baseline: FCL mesh step (two-point poses)          median {figures['fcl_mesh_step_us']['median']:.1f} us"
+        f"  p99 {figures['fcl_mesh_step_us']['p99']:.1f} us")
     figures["speedup_vs_fcl"] = round(figures["fcl_mesh_step_us"]["median"] / figures["contact_step_us"]["median"], 1)
     return figures
 

@@ -147,15 +147,16 @@ class ContactModel:
 
     # --- force law ----------------------------------------------------------------------------
     def _held_pairs(self, held: str) -> list[tuple]:
-        """(pair, other part, +1 if the held part is the peg / -1 if the hole, coefficients), cached per held part."""
+        """(hits of the held part at its pose and the other part's, other part, coefficients) per pair."""
         cached = self._pair_cache
         if cached is None or cached[0] != held:
             rows = []
             for pair in self.pairs:
+                hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
                 if pair.peg_part == held:
-                    rows.append((pair, pair.hole_part, 1.0, self.coefficients(held, pair.hole_part)))
+                    rows.append((hits, pair.hole_part, self.coefficients(held, pair.hole_part)))
                 elif pair.hole_part == held:
-                    rows.append((pair, pair.peg_part, -1.0, self.coefficients(held, pair.peg_part)))
+                    rows.append((_held_hole(hits), pair.peg_part, self.coefficients(held, pair.peg_part)))
             cached = self._pair_cache = (held, rows)
         return cached[1]
 
@@ -176,15 +177,14 @@ class ContactModel:
         held = self.held
         poses = self._poses
         poses[held] = T
-        # the geometry: (hits, coefficients, sign) per other part; sign -1 flips normals that push the peg
+        # the geometry: (hits, coefficients, keys unique) per other part, normals pushing the held part out
         batches = []
         analytic = []
-        for pair, other, sign, coeffs in self._held_pairs(held):
-            hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
-            hs = hits(T, poses[other]) if sign > 0 else hits(poses[other], T)
+        for hits, other, coeffs in self._held_pairs(held):
+            hs = hits(T, poses[other])
             analytic.append(other)
             if hs:
-                batches.append((hs, coeffs, sign))
+                batches.append((hs, coeffs, True))
         rows = T.tolist()
         body = self._bodies.get(held)
         if body is not None:
@@ -195,8 +195,8 @@ class ContactModel:
                 other_body = self._bodies[name]
                 if other_body.overlaps(box, self.mesh_margin):
                     raws = mesh_contacts(body, other_body, self.params.max_contacts, self.params.max_mesh_penetration)
-                    if raws:
-                        batches.append(([_hit(c) for c in raws], self.coefficients(held, name), 1.0))
+                    if raws:  # two patches may round to the same key: the second then reads the first's anchor
+                        batches.append(([_hit(c) for c in raws], self.coefficients(held, name), False))
         if not batches:
             self._anchors = {}
             return ContactResult(wrench=np.zeros(6))
@@ -204,33 +204,34 @@ class ContactModel:
         vx, vy, vz, wx, wy, wz = tw
         fx = fy = fz = tx = ty = tz = 0.0
         records = []
+        record = records.append
         old, anchors = self._anchors, {}
-        for hs, k, sign in batches:
+        sqrt = math.sqrt
+        for hs, k, unique in batches:
             K, C, mu = k.stiffness, k.damping, k.mu
             KT, CT = k.tangential_stiffness, k.tangential_damping
             for h in hs:
                 px, py, pz, nx, ny, nz, depth, key, _, scale, mu_scale = h
-                if sign < 0.0:
-                    nx, ny, nz = -nx, -ny, -nz
                 rx, ry, rz = px - ox, py - oy, pz - oz
                 # velocity of the held part's material point at the contact
                 ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
                 vn = ux * nx + uy * ny + uz * nz
                 fn = scale * (K * depth - C * vn)
                 if fn <= 0.0:
-                    records.append((h, 0.0, 0.0, 0.0, 0.0, False, sign))
+                    record((h, 0.0, 0.0, 0.0, 0.0, False))
                     continue
                 ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
-                d = anchors.get(key) or old.get(key)
+                d = old.get(key) if unique else (anchors.get(key) or old.get(key))
                 if d is None:
                     dx, dy, dz = ux * dt, uy * dt, uz * dt
                 else:
-                    dn = d[0] * nx + d[1] * ny + d[2] * nz  # keep the anchor in the current tangent plane
-                    dx, dy, dz = d[0] - dn * nx + ux * dt, d[1] - dn * ny + uy * dt, d[2] - dn * nz + uz * dt
+                    ax, ay, az = d
+                    dn = ax * nx + ay * ny + az * nz  # keep the anchor in the current tangent plane
+                    dx, dy, dz = ax - dn * nx + ux * dt, ay - dn * ny + uy * dt, az - dn * nz + uz * dt
                 kt, ct = scale * KT, scale * CT
                 gx, gy, gz = -kt * dx - ct * ux, -kt * dy - ct * uy, -kt * dz - ct * uz
                 limit = mu * mu_scale * fn
-                mag = math.sqrt(gx * gx + gy * gy + gz * gz)
+                mag = sqrt(gx * gx + gy * gy + gz * gz)
                 sliding = mag > limit
                 if sliding:
                     f = limit / mag
@@ -240,9 +241,16 @@ class ContactModel:
                 Fx, Fy, Fz = fn * nx + gx, fn * ny + gy, fn * nz + gz
                 fx, fy, fz = fx + Fx, fy + Fy, fz + Fz
                 tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
-                records.append((h, fn, gx, gy, gz, sliding, sign))
+                record((h, fn, gx, gy, gz, sliding))
         self._anchors = anchors  # contacts that ended this step forget their anchors
         return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), records=records)
+
+
+def _held_hole(hits):
+    """`hits` for a pair whose hole is held: the peg is the other part, and the normals push the hole out."""
+    def held_hits(T_hole: np.ndarray, T_peg: np.ndarray) -> list[tuple]:
+        return [(h[0], h[1], h[2], -h[3], -h[4], -h[5], *h[6:]) for h in hits(T_peg, T_hole)]
+    return held_hits
 
 
 def _hit(c: RawContact) -> tuple:

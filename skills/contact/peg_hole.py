@@ -209,8 +209,19 @@ class PegInHole:
         px, py, pz = M[0][3], M[1][3], M[2][3]
         bx, by, bz = -M[0][2], -M[1][2], -M[2][2]  # from the tip into the peg body
         out: list[tuple] = []
-        L = self.peg_length
-        if pz - self.peg_radius > 0.0 and pz + L * bz - self.peg_radius > 0.0:
+        L, r = self.peg_length, self.peg_radius
+        if bz > 0.0:  # tip first into the hole: the bounding cylinder's lowest point is on the tip rim
+            reach = r * math.sqrt(max(0.0, 1.0 - bz * bz))
+            lowest = pz - reach
+            if lowest > 0.0:
+                return out  # the whole peg is above the mouth plane
+            # Clear inside the bore: every ring below the mouth plane is within the bore radius (|axis offset| + r
+            # bounds a ring, and the offset is convex along the axis) and the tip is above the bottom.
+            t = min(L, (reach - pz) / bz)  # past this the rings are wholly above the mouth plane
+            if ((self.through or lowest > -self.hole_depth)
+                    and max(math.hypot(px, py), math.hypot(px + t * bx, py + t * by)) + r <= self.hole_radius):
+                return out
+        elif pz - r > 0.0 and pz + L * bz - r > 0.0:
             return out  # the whole peg is above the mouth plane
         (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = Wh[0], Wh[1], Wh[2]
         hole_names, peg_names = self._hole_sources, self._peg_sources

@@ -42,15 +42,15 @@ class ContactResult:
 
     def __init__(self, wrench: np.ndarray, contacts: list[Contact] | None = None, *, records: list | None = None) -> None:
         self.wrench = wrench
-        # records: (hit, normal_force, fx, fy, fz, sliding, sign) per contact, see ContactModel.step
+        # records: (hit, normal_force, fx, fy, fz, sliding) per contact, see ContactModel.step
         self._records = records if contacts is None and records else None
         self._contacts = contacts if contacts is not None else None if self._records else []
 
     @property
     def contacts(self) -> list[Contact]:
         if self._contacts is None:
-            self._contacts = [Contact((h[0], h[1], h[2]), (s * h[3], s * h[4], s * h[5]), h[6], fn, (gx, gy, gz), sl, h[8])
-                              for h, fn, gx, gy, gz, sl, s in self._records]
+            self._contacts = [Contact((h[0], h[1], h[2]), (h[3], h[4], h[5]), h[6], fn, (gx, gy, gz), sl, h[8])
+                              for h, fn, gx, gy, gz, sl in self._records]
             self._records = None
         return self._contacts
 
