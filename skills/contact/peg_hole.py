@@ -205,7 +205,7 @@ class PegInHole:
         if self.T_peg_part_frame is None:
             raise ContactError(f"{self.name}: bind(world) was not called")
         T_hw, Wh = self._hole_frame(T_world_hole_part)
-        M = (T_hw @ T_world_peg_part @ self.T_peg_part_frame).tolist()
+        M = T_hw.dot(T_world_peg_part).dot(self.T_peg_part_frame).tolist()  # .dot: half the call overhead of @
         px, py, pz = M[0][3], M[1][3], M[2][3]
         bx, by, bz = -M[0][2], -M[1][2], -M[2][2]  # from the tip into the peg body
         out: list[tuple] = []
@@ -232,6 +232,7 @@ class PegInHole:
                         r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz,
                         depth, key, source, scale, 1.0))
 
+        R = self.hole_radius
         tb = math.hypot(bx, by)
         fallback = (-bx / tb, -by / tb) if tb > 1e-12 else (1.0, 0.0)
 
@@ -241,6 +242,8 @@ class PegInHole:
             if cz - r > 0.0:
                 continue
             n = math.hypot(cx, cy)
+            if n + r <= R:
+                continue  # the ring is within the bore radius: at most on the bottom, which the face samples carry
             ux, uy = (cx / n, cy / n) if n > 1e-12 else fallback
             ub = ux * bx + uy * by
             wx, wy, wz = ux - ub * bx, uy - ub * by, -ub * bz
@@ -259,12 +262,15 @@ class PegInHole:
 
         # 2) hole vertex rings against the peg's chamfer and side.
         if abs(bz) > 1e-9:
+            r_cut = r / abs(bz)
             for i, (zv, rv) in enumerate(self._hole_stations):
                 t = (zv - pz) / bz
                 if t < 0.0 or t > L:
                     continue
                 cx, cy = px + t * bx, py + t * by
                 n = math.hypot(cx, cy)
+                if rv - n >= r_cut:
+                    continue  # the edge is outside the peg's section at its height (an ellipse, r to r/|bz| wide)
                 ux, uy = (cx / n, cy / n) if n > 1e-12 else fallback
                 vx, vy = rv * ux, rv * uy
                 ax, ay, az = vx - px, vy - py, zv - pz
