@@ -357,7 +357,9 @@ class CompiledSkill:
             t_start = clock()
             t = ctx.t = n * dt
             clik.update_kinematics(sim.q)
-            if tf is not None:
+            row = log[n]
+            if tf is not None:  # the task-frame wrench is written straight into the log row
+                w_task = ctx.w_task = row[8:14]
                 np.dot(M_wrench, sim.ft, out=w_task)
                 fx, fy, fz, tx, ty, tz = w_task.tolist()  # monitors read these floats
                 ctx.f2, ctx.t2, ctx.tz = fx * fx + fy * fy + fz * fz, tx * tx + ty * ty + tz * tz, tz
@@ -387,10 +389,8 @@ class CompiledSkill:
             qd = clik.step(sim.q)
             if clik.qp is not None and clik.qp.fell_back:
                 fell_back += 1
-            row = log[n]
             row[0] = t
             row[1:8] = sim.q
-            row[8:14] = w_task
             if tf is not None:
                 if admittance:  # its Jacobian is the task-frame twist Jacobian already
                     np.dot(admittance[0][0].J, qd, out=row[14:20])

@@ -40,7 +40,9 @@ class Clik:
         self._b = self.qp.bounds_q if self.qp is not None else np.zeros((2, robot.nq))
         self.lo, self.hi = self._b[0], self._b[1]
         self._kq = np.zeros(robot.nq)
-        self._vlo = -self.v_max
+        # full-shape bounds: same-shape ufuncs cost half of broadcasting ones at this size
+        self._vlo2 = np.stack([-self.v_max, -self.v_max])
+        self._vhi2 = np.stack([self.v_max, self.v_max])
         self._b0 = np.stack([limit_gain * (robot.q_min + limit_margin), limit_gain * (robot.q_max - limit_margin)])
 
     def bounds(self, q: np.ndarray) -> None:
@@ -48,8 +50,8 @@ class Clik:
         kq, b = self._kq, self._b
         np.multiply(q, self.limit_gain, out=kq)
         np.subtract(self._b0, kq, out=b)  # ufuncs on both rows at once: np.clip's wrapper costs more
-        np.maximum(b, self._vlo, out=b)
-        np.minimum(b, self.v_max, out=b)
+        np.maximum(b, self._vlo2, out=b)
+        np.minimum(b, self._vhi2, out=b)
 
     def step(self, q: np.ndarray) -> np.ndarray:
         """q̇ for the current q; outputs must already see robot.update(q) and the frames updated."""

@@ -33,15 +33,25 @@ class MovedFrame:
             key = hashlib.sha1(np.round(self.offset, 12).tobytes()).hexdigest()[:12]
             self.fid = robot.attach_frame(f"moved_{fid}_{key}", fid, self.offset)
         self.T = np.eye(4)
-        self.J = np.zeros((6, robot.nq))
+        self._J: np.ndarray | None = np.zeros((6, robot.nq))
+        self.world_jacobian = False  # computed at each update once something has read .J
         self.p = [0.0, 0.0, 0.0]  # the origin as floats, for the monitors' plain-float arithmetic
 
     def update(self) -> None:
         # fresh arrays from Pinocchio each call: rebinding is cheaper than copying (readers use .T/.J)
         r = self.robot
         T = self.T = pin.updateFramePlacement(r.model, r.data, self.fid).homogeneous  # = r.pose, inlined
-        self.J = pin.getFrameJacobian(r.model, r.data, self.fid, LWA)  # = r.jacobian
+        self._J = pin.getFrameJacobian(r.model, r.data, self.fid, LWA) if self.world_jacobian else None
         self.p = T[:3, 3].tolist()
+
+    @property
+    def J(self) -> np.ndarray:
+        """6×nq Jacobian [v; ω] in base axes at the last update (a task twist alone never needs it)."""
+        if self._J is None:
+            self.world_jacobian = True
+            r = self.robot
+            self._J = pin.getFrameJacobian(r.model, r.data, self.fid, LWA)
+        return self._J
 
 
 class FramePosition:
@@ -52,7 +62,7 @@ class FramePosition:
 
     def evaluate(self, k: Constraint) -> None:
         k.e[:] = self.frame.T[:3, 3] - self.goal[:3, 3]
-        k.J[:, : self.frame.J.shape[1]] = self.frame.J[:3]
+        k.J[:, : self.frame.robot.nq] = self.frame.J[:3]
 
 
 class FrameOrientation:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import daqp
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from skills.control.constraints import Constraint
 
@@ -85,10 +86,13 @@ class QPController:
         self.bounds_lo = self.bl[:nz]  # views: the caller writes the q̇ bounds here
         self.bounds_hi = self.bu[:nz]
         self.bounds_q = self.bounds[:, :nz]  # [lo; hi] of q̇ as one (2, nz) view
-        self._neg_wE = -self.wE[:, None]
+        self._neg_wE = np.repeat(-self.wE[:, None], nz + 1, axis=1)  # full shape: no broadcasting per step
         self._X_H, self._X_f = self.X[:nz, :nz], self.X[nz, :nz]
         self._H_z = self.H[:nz, :nz]
         self._one_block = self.n == nz
+        # only simple bounds on q̇ (no rows): when the unconstrained minimum is inside them it is the
+        # QP's unique solution, and one Cholesky solve is cheaper than DAQP's active-set machinery
+        self._box_only = m == 0 and self._one_block
         if self._one_block:
             self.f = self._X_f  # no slacks: the gradient is X's last row itself (a contiguous view)
         self.z = np.zeros(n)
@@ -127,6 +131,17 @@ class QPController:
         if self._conic is not None:
             self.z = self._solve_casadi()
             return self.z
+        if self._box_only:
+            _, y, info = dposv(H, f)  # H y = f, so the minimum is −y
+            if info == 0:
+                ys, lo, hi = y.tolist(), self.bounds_lo.tolist(), self.bounds_hi.tolist()
+                for v, a, b in zip(ys, lo, hi):
+                    if -v < a or -v > b:
+                        break
+                else:
+                    self.fell_back = False
+                    self.z = x = np.negative(y, out=y)
+                    return x
         x, _, flag, _ = daqp.solve(H, f, self.A, self.bu, self.bl, self.sense)
         self.fell_back = flag not in DAQP_OPTIMAL
         if self.fell_back:

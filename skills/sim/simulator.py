@@ -114,10 +114,9 @@ class Simulator:
         self.wrench_world = np.zeros(6)   # on the held part, about its origin, world axes
         self.wrench_sensor = np.zeros(6)  # true wrench at the sensor origin, sensor axes
         self.ft = np.zeros(6)             # the sensor's reading
-        self._T_base_sensor = np.eye(4)
         self._held_fid = -1              # a Pinocchio frame at the held part's origin, fixed to the TCP
-        self._shift = np.eye(6)            # sensor-axes moment transfer from the held part's origin
-        self._ws_axes = np.zeros(6)
+        self._shift = np.eye(6)            # held-part axes and origin -> sensor axes and origin (while held)
+        self._ws_axes = np.zeros(6)        # the held part's wrench in its own axes
         self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
         self._p_wb = self.T_wb[:3, 3].copy()
         self._tw = np.zeros(6)
@@ -144,7 +143,9 @@ class Simulator:
 
     @property
     def T_world_sensor(self) -> np.ndarray:
-        return self._to_world(self._T_base_sensor.copy())
+        """The F/T sensor's world pose (computed on demand: the step itself needs only the held part's)."""
+        self.robot.update(self.q)
+        return self._to_world(self.robot.pose(self.robot.ft_sensor))
 
     def _to_world(self, T_base: np.ndarray) -> np.ndarray:
         """A fresh base-frame pose moved into the world frame (in place when the base is not rotated)."""
@@ -156,7 +157,6 @@ class Simulator:
     def _kinematics(self) -> None:
         r = self.robot
         r.update(self.q)
-        self._T_base_sensor = r.pose(r.ft_sensor)  # the world pose only on demand: _sense needs R
         if self.held is not None:
             self.part_pose[self.held] = self._to_world(r.pose(self._held_fid))
 
@@ -239,10 +239,15 @@ class Simulator:
         r = self.robot
         self._held_fid = r.attach_frame("sim_held_part", r.tcp, self.T_tcp_held)
         r.update(self.q)  # attaching may have rebuilt the Pinocchio data
-        rs = (np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid))[:3, 3]
-        # moment transfer to the sensor origin, in sensor axes: [f; τ] -> [f; τ + r_s × f] (constant while held)
-        self._shift = np.eye(6)
-        self._shift[3:, :3] = [[0.0, -rs[2], rs[1]], [rs[2], 0.0, -rs[0]], [-rs[1], rs[0], 0.0]]
+        T_sh = np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid)
+        rs, R_sh = T_sh[:3, 3], T_sh[:3, :3]
+        # held-part axes to sensor axes, then the moment transfer to the sensor origin:
+        # [f; τ] -> [R_sh f; R_sh τ + r_s × R_sh f], constant while held (both ride on the TCP)
+        shift = np.eye(6)
+        shift[3:, :3] = [[0.0, -rs[2], rs[1]], [rs[2], 0.0, -rs[0]], [-rs[1], rs[0], 0.0]]
+        rot = np.zeros((6, 6))
+        rot[:3, :3] = rot[3:, 3:] = R_sh
+        self._shift = shift @ rot
         self.events.append(SimEvent(self.t, "grasped", {"part": name, **detail}))
         if self.contact is not None:
             self.contact.set_held(name)
@@ -265,11 +270,12 @@ class Simulator:
     def _sense(self) -> None:
         """Move the held part's wrench to the sensor origin and axes; add the sensor's noise and bias."""
         ws = self.wrench_sensor
-        R = self._T_base_sensor[:3, :3]
-        if self._rotated_base:
-            R = self.R_wb @ R
-        np.dot(self._ww2, R, out=self._wa2)  # Rᵀf, Rᵀτ
-        np.dot(self._shift, self._ws_axes, out=ws)  # τ_s = Rᵀτ + r_s × Rᵀf
+        if self.held is None:
+            ws[:] = 0.0  # no held part, no contact wrench
+        else:
+            # into the held part's axes (R_whᵀf, R_whᵀτ), then the constant map to the sensor
+            np.dot(self._ww2, self.part_pose[self.held][:3, :3], out=self._wa2)
+            np.dot(self._shift, self._ws_axes, out=ws)
         # rebound, not copied: readers take sim.ft afresh each step
         self.ft = ws.copy() if self.sensor is None else self.sensor.measure(ws)
 
