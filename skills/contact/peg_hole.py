@@ -237,19 +237,29 @@ class PegInHole:
         fallback = (-bx / tb, -by / tb) if tb > 1e-12 else (1.0, 0.0)
 
         # 1) peg vertex rings against the hole's wall and chamfer.
-        for i, (s, r) in enumerate(self._peg_stations):
+        H, ch = self.hole_depth, self.hole_chamfer
+        under, outer, wall = self._under_wall, self._block[0], hole_names[_WALL]
+        for i, (s, rs) in enumerate(self._peg_stations):
             cx, cy, cz = px + s * bx, py + s * by, pz + s * bz
-            if cz - r > 0.0:
+            if cz - rs > 0.0:
                 continue
             n = math.hypot(cx, cy)
-            if n + r <= R:
+            if n + rs <= R:
                 continue  # the ring is within the bore radius: at most on the bottom, which the face samples carry
             ux, uy = (cx / n, cy / n) if n > 1e-12 else fallback
             ub = ux * bx + uy * by
             wx, wy, wz = ux - ub * bx, uy - ub * by, -ub * bz
             wn = math.sqrt(wx * wx + wy * wy + wz * wz)
-            X, Y, Z = cx + r * wx / wn, cy + r * wy / wn, cz + r * wz / wn
+            X, Y, Z = cx + rs * wx / wn, cy + rs * wy / wn, cz + rs * wz / wn
             rho = math.hypot(X, Y)
+            d = rho - R
+            if d > _EPS and -H < Z <= -ch - d and d <= Z + H + under and d <= outer - rho:
+                # in the wall, nearer it than the chamfer, the bottom or the block (_hole_sdf's first case, inline)
+                nx, ny = -X / rho, -Y / rho
+                out.append((r00 * X + r01 * Y + r02 * Z + tx, r10 * X + r11 * Y + r12 * Z + ty,
+                            r20 * X + r21 * Y + r22 * Z + tz, r00 * nx + r01 * ny, r10 * nx + r11 * ny, r20 * nx + r21 * ny,
+                            d, self._keys_peg[i], wall, 1.0, 1.0))
+                continue
             hit = self._hole_sdf(rho, Z)
             # The tip ring's extreme point also carries a tip face resting on the top face (a lens of
             # overlap near the rim, which the fixed face samples would miss); the bottom is sampled.
@@ -262,7 +272,7 @@ class PegInHole:
 
         # 2) hole vertex rings against the peg's chamfer and side.
         if abs(bz) > 1e-9:
-            r_cut = r / abs(bz)
+            r_cut, cp = r / abs(bz), self.peg_chamfer
             for i, (zv, rv) in enumerate(self._hole_stations):
                 t = (zv - pz) / bz
                 if t < 0.0 or t > L:
@@ -277,10 +287,14 @@ class PegInHole:
                 s = ax * bx + ay * by + az * bz
                 qx, qy, qz = ax - s * bx, ay - s * by, az - s * bz
                 rho = math.sqrt(qx * qx + qy * qy + qz * qz)
-                hit = self._peg_sdf(rho, s)
-                if hit is None or hit[0] in (_TIP, _PEG_TOP) or hit[1] <= _EPS:
-                    continue
-                sg, depth, cr, cs = hit
+                depth = r - rho
+                if depth > _EPS and s - cp > depth and depth <= L - s:
+                    sg, cr, cs = _SIDE, r, s  # in the peg's side, nearer it than its chamfer or ends (_peg_sdf, inline)
+                else:
+                    hit = self._peg_sdf(rho, s)
+                    if hit is None or hit[0] in (_TIP, _PEG_TOP) or hit[1] <= _EPS:
+                        continue
+                    sg, depth, cr, cs = hit
                 if rho > 1e-12:
                     ex, ey, ez = qx / rho, qy / rho, qz / rho
                 else:
@@ -293,7 +307,6 @@ class PegInHole:
         # 3) the tip face against the bottom, sampled around the tip rim.
         rt = self.r_tip
         lowest = pz - rt * math.sqrt(max(0.0, 1.0 - bz * bz))
-        H = self.hole_depth
         if not self.through and lowest < -H + 1e-3:
             e1x, e1y, e1z, e2x, e2y, e2z = M[0][0], M[1][0], M[2][0], M[0][1], M[1][1], M[2][1]
             scale, R, floor = self._face_scale, self.hole_radius, -H - 0.5 * self.top_face_width
