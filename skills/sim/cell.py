@@ -7,8 +7,9 @@ lid presented upright on a shelf beside it, and the robot base placed so that ev
 and insertion pose is well inside the iiwa's reach and joint limits.
 
 Frame conventions are the package's: a grasp frame's `approach` (in its own axes) is the direction the
-TCP's z must point when grasping; a task frame sits on the peg face with z along the insertion; a
-bore frame sits at the mouth with z out of the hole (the contact model's PegInHole convention).
+TCP's z must point when grasping; a task frame sits on the peg axis at the top of its tip chamfer, z
+along the insertion; a bore frame sits at the mouth with z out of the hole (the contact model's PegInHole
+convention).
 """
 from __future__ import annotations
 
@@ -26,9 +27,10 @@ COMPRESSOR_PACKAGE = REPO_ROOT / "cad_samples" / "compressor" / "package"
 IDENTITY = [1.0, 0.0, 0.0, 0.0]
 FLIP_Y = [0.0, 0.0, 1.0, 0.0]  # 180° about y: z → −z, x → −x
 
-# Where the cell presents the loose parts (world xyz of their part frames). The shelf is above the
-# housing's top plane: the analytic bore treats the housing as the half-space below its mouth, so a
-# rotor standing beside and below that plane would count as inside it.
+# Where the cell presents the loose parts (world xyz of their part frames). The contact model's bore is
+# a finite ring block now, so a part beside the housing at any height is outside it (the rotors also
+# grasp and insert from the table, z = 0); the shelf stays because the layout's reach and joint ranges
+# are tuned to it (at z = 0 a 170° turn about the rotor axis no longer runs joint 7 into its limit).
 SHELF_HEIGHT = 0.25
 START_POSITIONS = {"small_rotor": (-0.06, -0.26, SHELF_HEIGHT), "big_rotor": (0.07, -0.26, SHELF_HEIGHT),
                    "lid": (0.0, 0.30, SHELF_HEIGHT)}
@@ -122,12 +124,16 @@ def compressor_cell(package_dir: Path = COMPRESSOR_PACKAGE, with_pairs: bool = T
 
 
 def insert_pairs(cell: Cell) -> list:
-    """The contact model's analytic peg/bore pair for every insert task."""
+    """The contact model's analytic peg/bore pair for every insert task.
+
+    The package's task frames sit at the top of the peg's tip chamfer, so the tip face is `peg_chamfer`
+    further along their z (`tip_offset`)."""
     from skills.contact import PegInHole
 
     return [PegInHole.from_diameters(t.part, t.task_frame, t.hole_part, t.hole_frame, peg_diameter=t.peg_diameter,
                                      hole_diameter=t.hole_diameter, hole_depth=t.depth, peg_chamfer=t.peg_chamfer,
-                                     hole_chamfer=t.hole_chamfer, peg_length=t.depth, top_face_width=0.04)
+                                     hole_chamfer=t.hole_chamfer, peg_length=t.depth, top_face_width=0.04,
+                                     tip_offset=t.peg_chamfer)
             for t in cell.inserts.values()]
 
 
