@@ -180,7 +180,8 @@ class ContactModel:
         # the geometry: (hits, coefficients, keys unique) per other part, normals pushing the held part out
         batches = []
         analytic = []
-        for hits, other, coeffs in self._held_pairs(held):
+        pc = self._pair_cache
+        for hits, other, coeffs in (pc[1] if pc is not None and pc[0] == held else self._held_pairs(held)):
             hs = hits(T, poses[other])
             analytic.append(other)
             if hs:
