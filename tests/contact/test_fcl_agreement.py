@@ -141,3 +141,16 @@ def test_random_wall_and_bottom_poses_agree_with_fcl(bodies):
             assert fdepth[same].max() == pytest.approx(c.depth, rel=0.03, abs=2e-6)
             checked += 1
     assert checked >= 40
+
+
+def test_the_clear_in_the_bore_exit_agrees_with_fcl_on_both_sides_of_the_clearance(bodies):
+    """Just inside the clearance both find nothing (the analytic model's bounding-cylinder exit), just beyond it both touch."""
+    peg, hole, pair = bodies
+    rng = np.random.default_rng(11)
+    step, clearance = 2 * np.pi / SECTIONS, R_HOLE - R_PEG
+    for inside in (True, False) * 8:
+        angle = step * rng.integers(SECTIONS)
+        offset = clearance * (rng.uniform(0.5, 0.9) if inside else rng.uniform(1.2, 2.0))
+        T = peg_pose((offset * np.cos(angle), offset * np.sin(angle), -rng.uniform(0.01, 0.18)))
+        analytic, fcl_depth = pair.hits(T, np.eye(4)), fcl_contacts(peg, hole, T)[1]
+        assert (analytic == []) == inside and (len(fcl_depth) == 0) == inside, f"offset {offset:.2e}"
