@@ -211,6 +211,8 @@ class CompiledSkill:
             # its own w_des: the constant setpoint written once, the dither entries per step
             self.admittance.append((k, gains, setpoint.copy(), float(setpoint[3]), float(setpoint[4]), amp,
                                     2 * math.pi * freq, ff))
+            if len(self.admittance) == 1:
+                self.twist_output = out  # its Jacobian gives the logged task-frame twist
             self._bind_wrench(frame)
         return Task(k, out)
 
@@ -393,7 +395,7 @@ class CompiledSkill:
             row[1:8] = sim.q
             if tf is not None:
                 if admittance:  # its Jacobian is the task-frame twist Jacobian already
-                    np.dot(admittance[0][0].J, qd, out=row[14:20])
+                    np.dot(self.twist_output.J, qd, out=row[14:20])
                 else:
                     np.dot(tf.J, qd, out=ctx.v_task)
                     R = tf.T[:3, :3]

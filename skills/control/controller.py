@@ -44,9 +44,32 @@ class Clik:
         self._vlo2 = np.stack([-self.v_max, -self.v_max])
         self._vhi2 = np.stack([self.v_max, self.v_max])
         self._b0 = np.stack([limit_gain * (robot.q_min + limit_margin), limit_gain * (robot.q_max - limit_margin)])
+        # where no joint is within v_max/K_l of its limit band the bounds are the constant ±v_max
+        # (clip saturates); a 1e-9 rad guard keeps the shortcut on the saturated side of every rounding
+        inner_lo = ((self._b0[0] + self.v_max) / limit_gain + 1e-9).tolist()
+        inner_hi = ((self._b0[1] - self.v_max) / limit_gain - 1e-9).tolist()
+        self._inner = list(zip(inner_lo, inner_hi))
+        self._v_lists = ((-self.v_max).tolist(), self.v_max.tolist())
+        self._saturated = False
+        self._nq = robot.nq
 
     def bounds(self, q: np.ndarray) -> None:
         """lo, hi = clip(K_l(q_lim ∓ margin − q), ±v_max): lo ≤ hi always; outside a limit it steers back."""
+        for x, (a, c) in zip(q.tolist(), self._inner):
+            if x < a or x > c:
+                break
+        else:
+            if not self._saturated:
+                self._b[0] = self._vlo2[0]
+                self._b[1] = self._vhi2[0]
+                self._saturated = True
+                if self.qp is not None:
+                    self.qp.box_lists = self._v_lists
+            return
+        if self._saturated:
+            self._saturated = False
+            if self.qp is not None:
+                self.qp.box_lists = None
         kq, b = self._kq, self._b
         np.multiply(q, self.limit_gain, out=kq)
         np.subtract(self._b0, kq, out=b)  # ufuncs on both rows at once: np.clip's wrapper costs more
@@ -59,8 +82,8 @@ class Clik:
             evaluate(k)
         self.bounds(q)
         if self.qp is not None:
-            return self.qp.solve()[: self.robot.nq]
-        return solve_nullspace(self.constraints, self.robot.nq, self.lo, self.hi)
+            return self.qp.solve()[: self._nq]
+        return solve_nullspace(self.constraints, self._nq, self.lo, self.hi)
 
     def update_kinematics(self, q: np.ndarray) -> None:
         self.robot.update(q)

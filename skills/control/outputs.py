@@ -98,11 +98,12 @@ class FrameTwist:
     def __init__(self, frame: MovedFrame, axes: slice | list[int] = slice(0, 6)) -> None:
         self.frame, self.axes = frame, axes
         self.all_axes = axes == slice(0, 6) if isinstance(axes, slice) else list(axes) == list(range(6))
+        self.J = np.zeros((6, frame.robot.nq))  # the full LOCAL Jacobian of the last evaluate
 
     def evaluate(self, k: Constraint) -> None:
         frame = self.frame
         # Rᵀ·J in base axes is Pinocchio's LOCAL Jacobian: one call instead of two products
-        J = frame.robot.jacobian_local(frame.fid)
+        J = self.J = frame.robot.jacobian_local(frame.fid)  # kept: contiguous, for the twist log
         if self.all_axes:
             k.J[:, : J.shape[1]] = J
         else:

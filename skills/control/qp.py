@@ -93,6 +93,7 @@ class QPController:
         # only simple bounds on q̇ (no rows): when the unconstrained minimum is inside them it is the
         # QP's unique solution, and one Cholesky solve is cheaper than DAQP's active-set machinery
         self._box_only = m == 0 and self._one_block
+        self.box_lists: tuple[list[float], list[float]] | None = None  # the q̇ bounds as floats, when constant
         if self._one_block:
             self.f = self._X_f  # no slacks: the gradient is X's last row itself (a contiguous view)
         self.z = np.zeros(n)
@@ -134,8 +135,8 @@ class QPController:
         if self._box_only:
             _, y, info = dposv(H, f)  # H y = f, so the minimum is −y
             if info == 0:
-                ys, lo, hi = y.tolist(), self.bounds_lo.tolist(), self.bounds_hi.tolist()
-                for v, a, b in zip(ys, lo, hi):
+                lo, hi = self.box_lists or (self.bounds_lo.tolist(), self.bounds_hi.tolist())
+                for v, a, b in zip(y.tolist(), lo, hi):
                     if -v < a or -v > b:
                         break
                 else:
