@@ -147,3 +147,41 @@ def test_nullspace_set_constraint_holds_a_box(robot):
 def test_multidimensional_in_tangent_cone(e, edot, expected):
     lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
     assert in_tangent_cone(np.array(e), lo, hi, np.array(edot)) is expected
+
+
+def test_velocity_bounds_shortcut_equals_the_clip_formula(robot):
+    """Clear of every limit band the bounds are the constant ±v_max: exactly what the clip gives, also
+    on the way into and out of the band."""
+    clik = Clik(robot, [], [], solver="nullspace")
+    rng = np.random.default_rng(3)
+    saturated = 0
+    for i in range(4000):
+        span = (robot.q_min - 0.1, robot.q_max + 0.1) if i % 2 else (0.5 * robot.q_min, 0.5 * robot.q_max)
+        q = rng.uniform(*span)
+        clik.bounds(q)
+        saturated += clik._saturated
+        kq = clik.limit_gain * q
+        lo = np.clip(clik.limit_gain * (robot.q_min + clik.margin) - kq, -clik.v_max, clik.v_max)
+        hi = np.clip(clik.limit_gain * (robot.q_max - clik.margin) - kq, -clik.v_max, clik.v_max)
+        assert np.array_equal(clik.lo, lo) and np.array_equal(clik.hi, hi)
+    assert 0 < saturated < 4000  # both branches ran
+
+
+def test_box_only_qp_matches_daqp_inside_and_at_the_bounds(robot):
+    """The Cholesky shortcut (unconstrained minimum inside the q̇ box) and DAQP give the same z."""
+    import daqp
+
+    tcp = MovedFrame(robot, robot.tcp)
+    k = Constraint("twist", Kind.VELOCITY_EQUALITY, 6, 7)
+    clik = Clik(robot, [Task(k, FrameTwist(tcp))], [tcp])
+    qp = clik.qp
+    rng = np.random.default_rng(4)
+    for scale, binds in ((0.01, False), (10.0, True)):
+        clik.update_kinematics(Q0)
+        k.target[:] = scale * rng.standard_normal(6)
+        qd = clik.step(Q0).copy()
+        ref, _, flag, _ = daqp.solve(qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense)
+        assert flag == 1
+        assert np.allclose(qd, ref[:7], atol=1e-9)
+        at_bound = np.isclose(qd, clik.lo) | np.isclose(qd, clik.hi)
+        assert at_bound.any() == binds
