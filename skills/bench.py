@@ -133,7 +133,10 @@ def _solvers(cell, n: int = 3000) -> dict[str, float]:
         px.update(H=H, g=f, l_box=lo[:nz], u_box=hi[:nz])
         px.solve()
 
-    cases = {"daqp": lambda: daqp.solve(H, f, A, hi, lo, sense),
+    from scipy.linalg.lapack import dposv
+
+    cases = {"cholesky_interior": lambda: dposv(H, f),  # the controller's shortcut when no q̇ bound binds
+             "daqp": lambda: daqp.solve(H, f, A, hi, lo, sense),
              "proxsuite_dense_warm": proxsuite_solve,
              "quadprog": lambda: quadprog.solve_qp(H, -f, C, b, 0),
              "casadi_conic_qpoases": lambda: conic(h=H, g=f, lbx=lo[:nz], ubx=hi[:nz])}

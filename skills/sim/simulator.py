@@ -75,6 +75,9 @@ class Gripper:
         return None
 
 
+_MOVING = ("opening", "closing")
+
+
 def _outside_speed(v: list[float], v_max: list[float]) -> bool:
     """Any |v_i| > v_max_i (a plain loop: cheaper than numpy's reductions for 7 values)."""
     for x, m in zip(v, v_max):
@@ -195,7 +198,8 @@ class Simulator:
         self.qd = qd
         self.t += dt
         self._kinematics()
-        self._step_gripper(dt)
+        if self.gripper.state in _MOVING:
+            self._step_gripper(dt)
         self._step_contact(dt)
 
     def _step_gripper(self, dt: float) -> None:
