@@ -81,7 +81,8 @@ def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
     figures["free_space_step_us"] = {k: figures["phases_us"]["free_space"][k] for k in ("median", "p99")}
     figures["fcl_mesh_step_us"] = _timed(lambda: meshes.step(two_point[next(it) % 64], twist, 1e-3),
                                          max(50, repeats // 40))
-    log(f"  analytic PegInHole query (two-point, geometry only) median {figures['peg_in_hole_query_us']['median']:.1f} us")
+    query = figures["peg_in_hole_query_us"]["median"]
+    log(f"  analytic PegInHole query (two-point, geometry only) median {query:.1f} us")
     log(f"  baseline: FCL mesh step (two-point poses)          median {figures['fcl_mesh_step_us']['median']:.1f} us"
         f"  p99 {figures['fcl_mesh_step_us']['p99']:.1f} us")
     figures["speedup_vs_fcl"] = round(figures["fcl_mesh_step_us"]["median"] / figures["contact_step_us"]["median"], 1)

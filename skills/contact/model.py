@@ -19,7 +19,7 @@ from .exceptions import ContactError
 from .mesh import MeshBody, mesh_contacts
 from .params import ContactParams, PairCoefficients
 from .raw import RawContact
-from .result import Contact, ContactResult
+from .result import ContactResult
 
 
 class ContactModel:

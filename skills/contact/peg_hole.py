@@ -257,7 +257,8 @@ class PegInHole:
                 # in the wall, nearer it than the chamfer, the bottom or the block (_hole_sdf's first case, inline)
                 nx, ny = -X / rho, -Y / rho
                 out.append((r00 * X + r01 * Y + r02 * Z + tx, r10 * X + r11 * Y + r12 * Z + ty,
-                            r20 * X + r21 * Y + r22 * Z + tz, r00 * nx + r01 * ny, r10 * nx + r11 * ny, r20 * nx + r21 * ny,
+                            r20 * X + r21 * Y + r22 * Z + tz,
+                            r00 * nx + r01 * ny, r10 * nx + r11 * ny, r20 * nx + r21 * ny,
                             d, self._keys_peg[i], wall, 1.0, 1.0))
                 continue
             hit = self._hole_sdf(rho, Z)
@@ -312,9 +313,12 @@ class PegInHole:
             scale, R, floor = self._face_scale, self.hole_radius, -H - 0.5 * self.top_face_width
             bottom, keys, append = hole_names[_BOTTOM], self._keys_face, out.append
             # the rim samples in world axes straight from the tip frame: world tip centre + rt (c e1 + s e2)
-            Pw = (r00 * px + r01 * py + r02 * pz + tx, r10 * px + r11 * py + r12 * pz + ty, r20 * px + r21 * py + r22 * pz + tz)
-            E1 = (r00 * e1x + r01 * e1y + r02 * e1z, r10 * e1x + r11 * e1y + r12 * e1z, r20 * e1x + r21 * e1y + r22 * e1z)
-            E2 = (r00 * e2x + r01 * e2y + r02 * e2z, r10 * e2x + r11 * e2y + r12 * e2z, r20 * e2x + r21 * e2y + r22 * e2z)
+            Pw = (r00 * px + r01 * py + r02 * pz + tx, r10 * px + r11 * py + r12 * pz + ty,
+                  r20 * px + r21 * py + r22 * pz + tz)
+            E1 = (r00 * e1x + r01 * e1y + r02 * e1z, r10 * e1x + r11 * e1y + r12 * e1z,
+                  r20 * e1x + r21 * e1y + r22 * e1z)
+            E2 = (r00 * e2x + r01 * e2y + r02 * e2z, r10 * e2x + r11 * e2y + r12 * e2z,
+                  r20 * e2x + r21 * e2y + r22 * e2z)
             for i, (c, s_) in enumerate(self._face_dirs):
                 cr, sr = rt * c, rt * s_
                 Z = pz + cr * e1z + sr * e2z

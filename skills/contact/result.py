@@ -40,7 +40,8 @@ class ContactResult:
 
     __slots__ = ("wrench", "_contacts", "_records")
 
-    def __init__(self, wrench: np.ndarray, contacts: list[Contact] | None = None, *, records: list | None = None) -> None:
+    def __init__(self, wrench: np.ndarray, contacts: list[Contact] | None = None, *,
+                 records: list | None = None) -> None:
         self.wrench = wrench
         # records: (hit, normal_force, fx, fy, fz, sliding) per contact, see ContactModel.step
         self._records = records if contacts is None and records else None

@@ -144,7 +144,7 @@ def test_random_wall_and_bottom_poses_agree_with_fcl(bodies):
 
 
 def test_the_clear_in_the_bore_exit_agrees_with_fcl_on_both_sides_of_the_clearance(bodies):
-    """Just inside the clearance both find nothing (the analytic model's bounding-cylinder exit), just beyond it both touch."""
+    """Just inside the clearance both find nothing (the analytic bounding-cylinder exit); just beyond it both touch."""
     peg, hole, pair = bodies
     rng = np.random.default_rng(11)
     step, clearance = 2 * np.pi / SECTIONS, R_HOLE - R_PEG
