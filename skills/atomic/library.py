@@ -113,10 +113,13 @@ def guarded_cartesian(frame: str = "tcp", speed: float = 0.02, force_threshold: 
 def cylinder_insert(frame: str, insertion_force: float, dither_amplitude: float, depth: float,
                     hole_frame: str | None = None, dither_frequency: float = 2.0, gains: list[float] | None = None, depth_tolerance: float = 0.002,
                     stall_time: float = 1.5, stall_progress: float = 5e-4, safety_force: float = 150.0,
-                    safety_torque: float = 15.0, timeout: float = 20.0, name: str | None = None) -> AtomicSkillSpec:
+                    safety_torque: float = 15.0, timeout: float = 20.0, name: str | None = None,
+                    rotational_stiffness: float = 0.0) -> AtomicSkillSpec:
     """Force setpoint `insertion_force` along the task frame's z (paper sign: negative = pushing in),
     zero force and torque on the other axes, dither about x and y; success at `depth` below the mouth
-    of `hole_frame` (z out of the hole), or, without one, `depth` advanced from the start."""
+    of `hole_frame` (z out of the hole), or, without one, `depth` advanced from the start.
+    `rotational_stiffness` (N m/rad) pulls the orientation back to the start's: a tilted peg then
+    drags on the wall instead of aligning freely (0, the default, is the pure damping law)."""
     depth_monitor = {"event": "inserted", "outcome": "success", "type": "depth_reached", "frame": frame,
                      "threshold": "$success_depth"}
     if hole_frame is not None:
@@ -127,10 +130,11 @@ def cylinder_insert(frame: str, insertion_force: float, dither_amplitude: float,
                     "dither_frequency": dither_frequency, "gains": list(gains or FORCE_GAINS),
                     "success_depth": depth - depth_tolerance, "stall_time": stall_time,
                     "stall_progress": stall_progress, "safety_force": safety_force, "safety_torque": safety_torque,
-                    "timeout": timeout},
+                    "timeout": timeout, "rotational_stiffness": rotational_stiffness},
         constraints=[{"name": "admittance", "kind": "velocity_equality", "output": {"type": "task_twist", "frame": frame},
                       "admittance": {"gains": "$gains", "setpoint": [0.0, 0.0, "$insertion_force", 0.0, 0.0, 0.0],
-                                     "dither": {"amplitude": "$dither_amplitude", "frequency": "$dither_frequency"}}}],
+                                     "dither": {"amplitude": "$dither_amplitude", "frequency": "$dither_frequency"},
+                                     "rotational_stiffness": "$rotational_stiffness"}}],
         monitors=[
             depth_monitor,
             {"event": "safety_wrench", "outcome": "failure", "type": "wrench_above", "frame": frame,

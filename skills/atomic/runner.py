@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Literal
 
 import numpy as np
+import pinocchio as pin
 
 from skills.atomic.exceptions import SkillError
 from skills.atomic.spec import AtomicSkillSpec, ConstraintSpec, FrameRef, MonitorSpec
@@ -137,9 +138,9 @@ class CompiledSkill:
         self.robot.update(self.sim.q)
         self.frames: dict[str, MovedFrame] = {}
         self.start_poses: dict[str, np.ndarray] = {}
-        # (constraint, gains, w_des, its dither's setpoints about x and y, amplitude, ω, feedforward)
-        self.admittance: list[tuple[Constraint, np.ndarray, np.ndarray, float, float, float, float,
-                                    np.ndarray | None]] = []
+        # (constraint, gains, w_des, its dither's setpoints about x and y, amplitude, ω, feedforward,
+        #  rotational pull-back or None)
+        self.admittance: list[tuple] = []
         self.w_des = np.zeros(6)
         self.task_frame: MovedFrame | None = None
         phases = spec.phases or []
@@ -209,8 +210,11 @@ class CompiledSkill:
             ff = None if a.feedforward is None else _vec(a.feedforward, 6, f"constraint '{c.name}'.feedforward")
             ff = None if ff is not None and not ff.any() else ff
             # its own w_des: the constant setpoint written once, the dither entries per step
+            k_rot = float(a.rotational_stiffness)
+            # the rotational pull-back: (frame, R_startᵀ, K_τ·K_θ per axis), or None (the default)
+            rot = (frame, self.start_poses[o.frame][:3, :3].T.copy(), gains[3:] * k_rot) if k_rot else None
             self.admittance.append((k, gains, setpoint.copy(), float(setpoint[3]), float(setpoint[4]), amp,
-                                    2 * math.pi * freq, ff))
+                                    2 * math.pi * freq, ff, rot))
             if len(self.admittance) == 1:
                 self.twist_output = out  # its Jacobian gives the logged task-frame twist
             self._bind_wrench(frame)
@@ -365,7 +369,7 @@ class CompiledSkill:
                 np.dot(M_wrench, sim.ft, out=w_task)
                 fx, fy, fz, tx, ty, tz = w_task.tolist()  # monitors read these floats
                 ctx.f2, ctx.t2, ctx.tz = fx * fx + fy * fy + fz * fz, tx * tx + ty * ty + tz * tz, tz
-            for k, gains, w_des, s3, s4, amp, omega, ff in admittance:
+            for k, gains, w_des, s3, s4, amp, omega, ff, rot in admittance:
                 if amp:  # dither: torque setpoints about task x and y, in quadrature (the rest is constant)
                     w_des[3] = s3 + amp * math.sin(omega * t)
                     w_des[4] = s4 + amp * math.cos(omega * t)
@@ -373,6 +377,9 @@ class CompiledSkill:
                 np.multiply(k.target, gains, out=k.target)
                 if ff is not None:
                     k.target += ff
+                if rot is not None:  # ω_d −= K_τ K_θ log(R_startᵀ R) (the same vector in both frames' axes)
+                    f_rot, R0t, kk = rot
+                    k.target[3:] -= kk * pin.log3(R0t @ f_rot.T[:3, :3])
                 self.w_des = w_des
             hit = None
             for m, check in monitors:

@@ -66,6 +66,9 @@ class AdmittanceSpec(_M):
     setpoint: Vec = Field(description="desired wrench on the held part in the task frame [f; τ], N and N m")
     feedforward: Vec | None = Field(default=None, description="twist added to ė_d, task axes (e.g. a screw's turn rate)")
     dither: DitherSpec | None = None
+    rotational_stiffness: Num = Field(default=0.0, description=(
+        "K_θ, N m/rad: ω_d gets −K_τ·K_θ·log(R_startᵀR), a pull back to the frame's orientation at the "
+        "skill's start (drag and wedging need it; 0: none)"))
 
 
 class ConstraintSpec(_M):

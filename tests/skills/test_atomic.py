@@ -214,3 +214,24 @@ def test_insertion_survives_a_low_level_lag_and_transport_delay(cell):
         task.task_frame, task.hole_frame, task.depth, **TABLE_II["big_rotor"]))
     assert (results[-1].skill, results[-1].event) == ("cylinder_insert", "inserted")
     assert cs.sim.violations() == []
+
+
+def test_rotational_stiffness_turns_a_grasp_tilt_into_a_steady_drag(cell):
+    """Paper 4 saw ~10 N of friction. A 0.4° grasp tilt through the full robot: with the pure damping law
+    the rotor aligns itself and drags ~1 N; held toward its start orientation (K_θ = 500 N m/rad) it
+    presses on the wall and drags several N, roughly constant once engaged, and still goes in."""
+    a = math.radians(0.4) / 2
+    tilt = Pose(xyz=[0, 0, 0], wxyz=[math.cos(a), math.sin(a), 0, 0])
+    drags = {}
+    for k_rot in (0.0, 500.0):
+        cs, results = _insert(cell, "big_rotor", grasp_offset=tilt, rotational_stiffness=k_rot)
+        ins = results[-1]
+        assert (ins.skill, ins.event, ins.outcome) == ("cylinder_insert", "inserted", "success")
+        t, fz = ins.column("t"), ins.column("fz")
+        travel = fz[(t > 0.3) & (t < ins.t - 0.3)]
+        drags[k_rot] = np.array([c.mean() for c in np.array_split(travel, 5)[1:]])  # once engaged
+        _assert_within_limits(cs, results)
+    assert np.abs(drags[0.0]).max() < 2.0
+    steady = drags[500.0]
+    assert steady.mean() < -3.0                                   # several N against the motion
+    assert np.abs(steady - steady.mean()).max() < 0.3 * abs(steady.mean())  # roughly constant
