@@ -157,6 +157,7 @@ class CompiledSkill:
         if self.task_frame is None and "wrench" in spec.inputs:
             first = (spec.phases[0].constraints if spec.phases else spec.constraints)[0]
             self._bind_wrench(self._frame(first.output.frame))
+        self.clik.set_frames(list(self.frames.values()))
 
     def _frame(self, name: str) -> MovedFrame:
         if name not in self.frames:
@@ -174,6 +175,7 @@ class CompiledSkill:
         self.clik = Clik(self.robot, tasks, list(self.frames.values()), solver=self.runner.solver,
                          qp_backend=self.runner.qp_backend)
         self.monitors = [(m, self._monitor(m)) for m in mspecs] + self._skill_monitors
+        self.clik.set_frames(list(self.frames.values()))  # monitors may read frames no constraint has
         self.phase_start = self.ctx.t
 
     def _constraint(self, c: ConstraintSpec) -> Task:
@@ -236,14 +238,35 @@ class CompiledSkill:
     # -- monitors --------------------------------------------------------------------------------
     def _monitor(self, m: MonitorSpec) -> Callable[[], bool]:
         ctx, sim = self.ctx, self.sim
-        frame = self._frame(m.frame)
         after = float(m.after)
-        start = self.start_poses[m.frame]
         thr = None if m.threshold is None else float(m.threshold)
         t0 = ctx.t
 
         def armed() -> bool:
             return ctx.t - t0 >= after
+
+        # monitors of the wrench, the gripper and the clock read no frame (none is created for them)
+        if m.type == "force_above":
+            thr2 = thr * thr
+            return lambda: ctx.f2 > thr2 and armed()
+        if m.type == "wrench_above":
+            thr2, tt = thr * thr, float(m.torque_threshold or math.inf)
+            tt2 = tt * tt
+            return lambda: (ctx.f2 > thr2 or ctx.t2 > tt2) and armed()
+        if m.type == "torque_above":
+            return lambda: abs(ctx.tz) > thr and armed()
+        if m.type == "gripper_done":
+            n0 = len(sim.events)
+            want = "gripper_closed" if self.spec.gripper == "close" else "gripper_opened"
+            return lambda: any(e.kind == want for e in sim.events[n0:]) and sim.gripper.state in ("open", "closed")
+        if m.type == "grasp_missed":
+            n0 = len(sim.events)
+            return lambda: any(e.kind == "grasp_missed" for e in sim.events[n0:])
+        if m.type == "timeout":
+            dur = float(m.duration)
+            return lambda: ctx.t - t0 >= dur
+        frame = self._frame(m.frame)
+        start = self.start_poses[m.frame]
 
         zx, zy, zz = start[:3, 2].tolist()
         s0 = float(start[:3, 3] @ start[:3, 2])
@@ -278,13 +301,6 @@ class CompiledSkill:
                     c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
                 return c >= math.cos(ang_tol)
             return check
-        if m.type == "force_above":
-            thr2 = thr * thr
-            return lambda: ctx.f2 > thr2 and armed()
-        if m.type == "wrench_above":
-            thr2, tt = thr * thr, float(m.torque_threshold or math.inf)
-            tt2 = tt * tt
-            return lambda: (ctx.f2 > thr2 or ctx.t2 > tt2) and armed()
         if m.type == "travel_above":
             p0 = start[:3, 3].tolist()
             return lambda: math.dist(frame.p, p0) > thr
@@ -305,8 +321,6 @@ class CompiledSkill:
                 hist[j] = a
                 return i >= window and ctx.t - t0 >= after and a < depth and a - old < thr
             return check
-        if m.type == "torque_above":
-            return lambda: abs(ctx.tz) > thr and armed()
         if m.type == "torque_above_before_depth":
             expected = float(m.depth)
             return lambda: abs(ctx.tz) > thr and armed() and depth() < expected
@@ -324,16 +338,6 @@ class CompiledSkill:
                 hist[j] = a
                 return i >= window and ctx.t - t0 >= after and a - old >= thr
             return check
-        if m.type == "gripper_done":
-            n0 = len(sim.events)
-            want = "gripper_closed" if self.spec.gripper == "close" else "gripper_opened"
-            return lambda: any(e.kind == want for e in sim.events[n0:]) and sim.gripper.state in ("open", "closed")
-        if m.type == "grasp_missed":
-            n0 = len(sim.events)
-            return lambda: any(e.kind == "grasp_missed" for e in sim.events[n0:])
-        if m.type == "timeout":
-            dur = float(m.duration)
-            return lambda: ctx.t - t0 >= dur
         raise SkillError(f"monitor '{m.event}': unknown type {m.type}")  # pragma: no cover - Literal-checked
 
     # -- loop ------------------------------------------------------------------------------------

@@ -85,6 +85,11 @@ class Clik:
             return self.qp.solve()[: self._nq]
         return solve_nullspace(self.constraints, self._nq, self.lo, self.hi)
 
+    def set_frames(self, frames: list) -> None:
+        """The frames `update_kinematics` refreshes (every frame a task or a monitor reads)."""
+        self.frames = frames
+        self._frame_updates = [f.update for f in frames]
+
     def update_kinematics(self, q: np.ndarray) -> None:
         self.robot.update(q)
         for update in self._frame_updates:

@@ -235,3 +235,16 @@ def test_rotational_stiffness_turns_a_grasp_tilt_into_a_steady_drag(cell):
     steady = drags[500.0]
     assert steady.mean() < -3.0                                   # several N against the motion
     assert np.abs(steady - steady.mean()).max() < 0.3 * abs(steady.mean())  # roughly constant
+
+
+def test_a_monitor_reads_a_frame_no_constraint_uses(cell):
+    """The travel of the flange (no constraint moves it explicitly) ends a TCP guarded move like the TCP's."""
+    ends = {}
+    for frame in ("tcp", "flange"):
+        cs = make_cell_sim(cell)
+        spec = L.guarded_cartesian(frame="tcp", speed=0.02, max_travel=0.01).model_dump()
+        spec["monitors"][1]["frame"] = frame
+        res = cs.runner.run(AtomicSkillSpec.model_validate(spec))
+        assert (res.event, res.outcome) == ("too_far", "failure")
+        ends[frame] = res.t
+    assert ends["flange"] == pytest.approx(ends["tcp"], abs=0.02)  # 1 cm at 2 cm/s: ~0.5 s either way
