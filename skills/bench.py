@@ -4,6 +4,8 @@ A step is everything the 1 kHz loop does: kinematics, the F/T input, the admitta
 monitors, the QP, and the simulator (integration, held part, the contact query, the sensor).
 The baseline runs the same loop in the same process with the same QP solved through casadi.conic
 (qpOASES). The big rotor is grasped, brought to its bore, and the steps of its insertion are timed.
+The contact query is timed in a second run (its timing wrapper would otherwise add to the step's figures);
+`step_without_contact_us` is that run's step minus its query, step by step (the wrapper's own cost included).
 The machine is shared, so each run is cut into WINDOWS consecutive windows and the quietest one's
 median and p99 are reported (the median over all steps is there too).
 """
@@ -87,16 +89,26 @@ def _stats(ns: np.ndarray) -> dict[str, float]:
             "median_all_steps": round(float(np.median(us)), 2)}
 
 
-def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns) -> tuple[dict, dict, float]:
+def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns,
+             time_contact: bool = False) -> tuple[dict, dict | None, float]:
+    """Per-step times; with `time_contact` the contact queries are timed too (their wrapper's own
+    overhead then lands in the step, so the step figures come from a run without it)."""
     cs, spec = _at_the_bore(cell, qp_backend)
-    timed = _TimedContact(cs.sim.contact)
-    cs.sim.contact = timed
+    timed = None
+    if time_contact:
+        timed = _TimedContact(cs.sim.contact)
+        cs.sim.contact = timed
     ns = np.zeros(steps, dtype=np.int64)
     res = cs.runner.compile(spec).run(stop_on_event=False, duration=(steps - 1) * cs.sim.cfg.dt, step_ns=ns,
                                       clock=clock)
     if res.event != "max_duration" and not res.ok:
         raise RuntimeError(f"benchmark insertion failed: {res.event}")
-    return _stats(ns), _stats(np.array(timed.ns, dtype=np.int64)), res.t
+    if timed is None:
+        return _stats(ns), None, res.t
+    contact = np.array(timed.ns, dtype=np.int64)
+    n = min(len(contact), len(ns))
+    rest = _stats(ns[:n] - contact[:n])  # the step minus its own contact query, step by step
+    return rest, _stats(contact), res.t
 
 
 def _realtime_factor(cell, seconds: float = 10.0) -> tuple[float, float, str]:
@@ -154,14 +166,15 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("control: building the compressor cell")
     cell = compressor_cell()
     log(f"control: {STEPS} cylinder_insert steps with DAQP (condensed QP)")
-    ours, ours_contact, _ = _measure(cell, "daqp", STEPS)
-    log(f"control:   step median {ours['median']} µs, p99 {ours['p99']} µs (of which contact query median "
-        f"{ours_contact['median']} µs)")
+    ours, _, _ = _measure(cell, "daqp", STEPS)
+    rest, ours_contact, _ = _measure(cell, "daqp", STEPS, time_contact=True)
+    log(f"control:   step median {ours['median']} µs, p99 {ours['p99']} µs (another run, the contact query "
+        f"timed: query median {ours_contact['median']} µs, the rest of the step {rest['median']} µs)")
     cpu, _, _ = _measure(cell, "daqp", STEPS, clock=time.thread_time_ns)
     log(f"control:   the same in CPU time of this thread: median {cpu['median']} µs, p99 {cpu['p99']} µs")
     log(f"control: {STEPS // 3} steps with the same QP through casadi.conic ({BASELINE.split(':')[1]})")
     with _stdout_to_stderr():
-        base, base_contact, _ = _measure(cell, BASELINE, STEPS // 3)
+        base, _, _ = _measure(cell, BASELINE, STEPS // 3)
     log(f"control:   step median {base['median']} µs, p99 {base['p99']} µs")
     with _stdout_to_stderr():
         base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 3, clock=time.thread_time_ns)
@@ -182,7 +195,7 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
         "baseline_step_cpu_us": base_cpu,
         "realtime_factor_cpu": round(rtf_cpu, 2),
         "contact_query_us": ours_contact,
-        "step_without_contact_us": {"median": round(ours["median_all_steps"] - ours_contact["median_all_steps"], 2)},
+        "step_without_contact_us": rest,
         "qp_solve_us": solvers,
         "load_average": round(load, 2),
         "baseline": f"casadi.conic {BASELINE.split(':')[1]}, same loop, same process",
