@@ -11,9 +11,10 @@ from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
 import numpy as np
+import pinocchio as pin
 from pydantic import BaseModel, ConfigDict, Field
 
-from skills.robot.model import RobotModel
+from skills.robot.model import LWA, RobotModel
 from skills.world import WorldModel
 
 
@@ -160,8 +161,13 @@ class Simulator:
     def _kinematics(self) -> None:
         r = self.robot
         r.update(self.q)
-        if self.held is not None:
-            self.part_pose[self.held] = self._to_world(r.pose(self._held_fid))
+        if self.held is not None:  # r.pose, inlined (it runs every step)
+            T = pin.updateFramePlacement(r.model, r.data, self._held_fid).homogeneous
+            if self._rotated_base:
+                T = self.T_wb @ T
+            else:
+                T[:3, 3] += self._p_wb
+            self.part_pose[self.held] = T
 
     # -- commands ------------------------------------------------------------------------------
     def close_gripper(self) -> None:
@@ -263,7 +269,7 @@ class Simulator:
             r = self.robot
             T_h = self.part_pose[self.held]
             tw = self._tw  # [v of the part's origin; ω], base axes, then world axes
-            np.dot(r.jacobian(self._held_fid), self.qd, out=tw)
+            np.dot(pin.getFrameJacobian(r.model, r.data, self._held_fid, LWA), self.qd, out=tw)  # r.jacobian
             if self._rotated_base:
                 np.dot(self._tw2.copy(), self.R_wb.T, out=self._tw2)
             res = self.contact.step(T_h, tw, dt)
