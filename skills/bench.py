@@ -132,7 +132,7 @@ def _solvers(cell, n: int = 3000) -> dict[str, float]:
     compiled = cs.runner.compile(spec)
     compiled.run(stop_on_event=False, duration=0.2)
     qp = compiled.clik.qp
-    H, f, A, nz = qp.H.copy(), qp.f.copy(), qp.A.copy(), qp.n
+    (H, f), A, nz = qp.dense(), qp.A.copy(), qp.n
     lo, hi, sense = qp.bl.copy(), qp.bu.copy(), qp.sense.copy()
     C = np.vstack([np.eye(nz), -np.eye(nz)]).T.copy()
     b = np.concatenate([lo[:nz], -hi[:nz]])

@@ -46,7 +46,8 @@ class QPController:
         # soft-equality block, condensed into the Hessian
         # [J_E | b_E] in one buffer, so that one product gives both the Hessian's and the gradient's part:
         # X = −[J_E | b_E]ᵀ W_E [J_E | b_E] holds −J_EᵀW_E J_E (top left) and −b_EᵀW_E J_E (last row)
-        self.JEb = np.zeros((m_e, nz + 1))
+        self._JEb_aug = np.zeros((m_e + nz, nz + 1))  # below J_E|b_E: √H0 rows (used when box-only)
+        self.JEb = self._JEb_aug[:m_e]
         self.JE, self.bE = self.JEb[:, :nz], self.JEb[:, nz]
         self.wE = np.zeros(m_e)
         self.JEw = np.zeros((m_e, nz + 1))
@@ -94,7 +95,14 @@ class QPController:
         # QP's unique solution, and one Cholesky solve is cheaper than DAQP's active-set machinery
         self._box_only = m == 0 and self._one_block
         self.box_lists: tuple[list[float], list[float]] | None = None  # the q̇ bounds as floats, when constant
-        if self._one_block:
+        if self._box_only:
+            # H0 = diag(h) enters the same product as rows √h·e_i with weight 1, so that
+            # X = [J_E b_E; √H0 0]ᵀ diag(W_E, 1) [J_E b_E; √H0 0] holds H itself (top left) and −f (last
+            # row): the Cholesky solve takes them as they are; H and f are assembled only for DAQP
+            self._JEb_aug[m_e:, :nz] = np.diag(np.sqrt(np.diag(self.H0)))
+            self._w_aug = np.repeat(np.concatenate([self.wE, np.ones(nz)])[:, None], nz + 1, axis=1)
+            self._JEw_aug = np.zeros_like(self._JEb_aug)
+        elif self._one_block:
             self.f = self._X_f  # no slacks: the gradient is X's last row itself (a contiguous view)
         self.z = np.zeros(n)
         self.fell_back = False  # the last solve needed the softened fallback
@@ -117,10 +125,39 @@ class QPController:
 
     def solve(self) -> np.ndarray:
         """z = [q̇; ẋ; ε] from the constraints' current e, J and bounds (a fresh array each solve)."""
-        nz = self.nz
         for band in self._bands:
             band()
-        H, f, JEw = self.H, self.f, self.JEw
+        H, f = self.H, self.f
+        if self._box_only and self._conic is None:
+            np.multiply(self._JEb_aug, self._w_aug, out=self._JEw_aug)
+            np.dot(self._JEw_aug.T, self._JEb_aug, out=self.X)
+            _, x, info = dposv(self._X_H, self._X_f)  # H z = −f
+            if info == 0:
+                lo, hi = self.box_lists or (self.bounds_lo.tolist(), self.bounds_hi.tolist())
+                for v, a, b in zip(x.tolist(), lo, hi):
+                    if v < a or v > b:
+                        break
+                else:
+                    self.fell_back = False
+                    self.z = x
+                    return x
+            H[:] = self._X_H  # a bound binds: DAQP on the assembled problem
+            np.negative(self._X_f, out=f)
+        else:
+            self._assemble()
+            if self._conic is not None:
+                self.z = self._solve_casadi()
+                return self.z
+        x, _, flag, _ = daqp.solve(H, f, self.A, self.bu, self.bl, self.sense)
+        self.fell_back = flag not in DAQP_OPTIMAL
+        if self.fell_back:
+            x = self._soft_fallback()
+        self.z = x  # rebound: DAQP returns a fresh array
+        return x
+
+    def _assemble(self) -> None:
+        """H and f from the constraints' J and bounds (the general path)."""
+        nz, H, f, JEw = self.nz, self.H, self.f, self.JEw
         np.multiply(self.JEb, self._neg_wE, out=JEw)
         np.dot(JEw.T, self.JEb, out=self.X)
         if self._one_block:
@@ -129,26 +166,12 @@ class QPController:
             H[:] = self.H0
             self._H_z -= self._X_H
             f[:nz] = self._X_f  # the slacks' entries stay 0
-        if self._conic is not None:
-            self.z = self._solve_casadi()
-            return self.z
-        if self._box_only:
-            _, y, info = dposv(H, f)  # H y = f, so the minimum is −y
-            if info == 0:
-                lo, hi = self.box_lists or (self.bounds_lo.tolist(), self.bounds_hi.tolist())
-                for v, a, b in zip(y.tolist(), lo, hi):
-                    if -v < a or -v > b:
-                        break
-                else:
-                    self.fell_back = False
-                    self.z = x = np.negative(y, out=y)
-                    return x
-        x, _, flag, _ = daqp.solve(H, f, self.A, self.bu, self.bl, self.sense)
-        self.fell_back = flag not in DAQP_OPTIMAL
-        if self.fell_back:
-            x = self._soft_fallback()
-        self.z = x  # rebound: DAQP returns a fresh array
-        return x
+
+    def dense(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the current QP's H and f (the box-only path assembles them only for DAQP)."""
+        if self._box_only and self._conic is None:
+            return self._X_H.copy(), -self._X_f
+        return self.H.copy(), self.f.copy()
 
     def _solve_casadi(self) -> np.ndarray:
         n = self.n

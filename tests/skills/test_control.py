@@ -180,7 +180,8 @@ def test_box_only_qp_matches_daqp_inside_and_at_the_bounds(robot):
         clik.update_kinematics(Q0)
         k.target[:] = scale * rng.standard_normal(6)
         qd = clik.step(Q0).copy()
-        ref, _, flag, _ = daqp.solve(qp.H, qp.f, qp.A, qp.bu, qp.bl, qp.sense)
+        H, f = qp.dense()
+        ref, _, flag, _ = daqp.solve(H, f, qp.A, qp.bu, qp.bl, qp.sense)
         assert flag == 1
         assert np.allclose(qd, ref[:7], atol=1e-9)
         at_bound = np.isclose(qd, clik.lo) | np.isclose(qd, clik.hi)
