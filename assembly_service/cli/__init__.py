@@ -16,7 +16,6 @@ COMMAND_MODULES = (
     "plan",
     "infer",
     "fuzzy",
-    "execute",
     "demo",
     "bench",
     "schemas",
