@@ -149,6 +149,8 @@ def _primitive_dict(prim: dict) -> dict:
         out["area"] = _num(prim["area"] * MM * MM)
     if prim.get("half_angle") is not None:
         out["half_angle"] = _num(prim["half_angle"])
+    if prim.get("hole") is not None:
+        out["hole"] = bool(prim["hole"])
     if out.get("radius") is not None and out["radius"] <= 0:
         del out["radius"]
     return out

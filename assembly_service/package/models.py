@@ -141,6 +141,7 @@ class Primitive(Model):
     area: float | None = Field(default=None, ge=0)
     length: float | None = Field(default=None, ge=0)
     extent: float | None = Field(default=None, ge=0, description="axial extent of a cylinder or cone, m")
+    hole: bool | None = Field(default=None, description="a cylinder or cone: true for a hole (material outside), false for a peg")
 
 
 FrameRole = Literal["part", "feature", "grasp", "task"]
