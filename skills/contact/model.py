@@ -211,6 +211,7 @@ class ContactModel:
         for hs, k, unique in batches:
             K, C, mu = k.stiffness, k.damping, k.mu
             KT, CT = k.tangential_stiffness, k.tangential_damping
+            prior = old.get if unique else _prior(anchors, old)
             for h in hs:
                 px, py, pz, nx, ny, nz, depth, key, _, scale, mu_scale = h
                 rx, ry, rz = px - ox, py - oy, pz - oz
@@ -222,7 +223,7 @@ class ContactModel:
                     record((h, 0.0, 0.0, 0.0, 0.0, False))
                     continue
                 ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
-                d = old.get(key) if unique else (anchors.get(key) or old.get(key))
+                d = prior(key)
                 if d is None:
                     dx, dy, dz = ux * dt, uy * dt, uz * dt
                 else:
@@ -245,6 +246,13 @@ class ContactModel:
                 record((h, fn, gx, gy, gz, sliding))
         self._anchors = anchors  # contacts that ended this step forget their anchors
         return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), records=records)
+
+
+def _prior(anchors: dict, old: dict):
+    """The anchor lookup for a batch whose keys may repeat: this step's anchor first, then the last step's."""
+    def prior(key):
+        return anchors.get(key) or old.get(key)
+    return prior
 
 
 def _held_hole(hits):

@@ -226,12 +226,6 @@ class PegInHole:
         (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = Wh[0], Wh[1], Wh[2]
         hole_names, peg_names = self._hole_sources, self._peg_sources
 
-        def emit(x, y, z, nx, ny, nz, depth, key, source, scale=1.0):
-            out.append((r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty,
-                        r20 * x + r21 * y + r22 * z + tz,
-                        r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz,
-                        depth, key, source, scale, 1.0))
-
         R = self.hole_radius
         tb = math.hypot(bx, by)
         fallback = (-bx / tb, -by / tb) if tb > 1e-12 else (1.0, 0.0)
@@ -269,7 +263,7 @@ class PegInHole:
             sg, depth, qr, qz = hit
             dr = (qr - rho) / depth
             ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
-            emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_peg[i], hole_names[sg])
+            _emit(out, Wh, X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_peg[i], hole_names[sg])
 
         # 2) hole vertex rings against the peg's chamfer and side.
         if abs(bz) > 1e-9:
@@ -302,7 +296,7 @@ class PegInHole:
                     ex, ey, ez = ux, uy, 0.0
                 # the closest peg surface point; the peg moves so that it reaches the vertex
                 sx, sy, sz = px + cs * bx + cr * ex, py + cs * by + cr * ey, pz + cs * bz + cr * ez
-                emit(vx, vy, zv, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth, depth,
+                _emit(out, Wh, vx, vy, zv, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth, depth,
                      self._keys_hole[i], peg_names[sg])
 
         # 3) the tip face against the bottom, sampled around the tip rim.
@@ -338,8 +332,20 @@ class PegInHole:
                 sg, depth, qr, qz = hit
                 dr = (qr - rho) / depth
                 ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
-                emit(X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_face[i], hole_names[sg], scale)
+                _emit(out, Wh, X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_face[i], hole_names[sg],
+                      scale)
         return out
+
+
+def _emit(out: list, Wh, x, y, z, nx, ny, nz, depth, key, source, scale=1.0) -> None:
+    """Append a hit given in the hole frame, moved into world axes by Wh (T_world_hole as nested lists).
+
+    A module function, not a closure in `hits`: a closure would turn hits' hot locals into cell variables."""
+    (r00, r01, r02, tx), (r10, r11, r12, ty), (r20, r21, r22, tz) = Wh[0], Wh[1], Wh[2]
+    out.append((r00 * x + r01 * y + r02 * z + tx, r10 * x + r11 * y + r12 * z + ty,
+                r20 * x + r21 * y + r22 * z + tz,
+                r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz,
+                depth, key, source, scale, 1.0))
 
 
 def _segments(vertices: list[tuple[float, float]]) -> list[tuple[float, float, float, float, float]]:
