@@ -140,8 +140,7 @@ class ContactModel:
                 return cached[2]
         h = body.radius + slab
         grown = ([x - h, y - h, z - h], [x + h, y + h, z + h])
-        names = [n for n, other in self._bodies.items()
-                 if n != held and n not in skip and other.overlaps(grown, self.mesh_margin)]
+        names = _near(self._bodies, held, skip, grown, self.mesh_margin)
         self._broadphase = (held, (x, y, z), names)
         return names
 
@@ -246,6 +245,13 @@ class ContactModel:
                 record((h, fn, gx, gy, gz, sliding))
         self._anchors = anchors  # contacts that ended this step forget their anchors
         return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), records=records)
+
+
+def _near(bodies: dict, held: str, skip, box, margin: float) -> list[str]:
+    """Names of the bodies but `held` and `skip` whose boxes come within `margin` of `box`.
+
+    Out of line: a comprehension in _mesh_candidates would make its hot locals cell variables."""
+    return [n for n, other in bodies.items() if n != held and n not in skip and other.overlaps(box, margin)]
 
 
 def _prior(anchors: dict, old: dict):
