@@ -99,7 +99,10 @@ class Simulator:
                  contact: ContactLike | None = None, sensor: SensorLike | None = None,
                  finger_stroke: float = 0.045) -> None:
         self.cfg = config or SimConfig()
-        self.robot = RobotModel(robot.model)  # own Pinocchio data: the sim is the "real" robot
+        # The controller's RobotModel itself: its kinematics are a pure function of q, and `update` is a no-op
+        # at the q it last saw, so the controller's update at sim.q reuses the sim's (one computation a step).
+        # Every read here follows an update at self.q in the same call.
+        self.robot = robot
         self.world = world
         self.T_wb = world.robot_base.matrix()
         self.R_wb = self.T_wb[:3, :3].copy()
@@ -143,6 +146,7 @@ class Simulator:
 
     @property
     def T_world_tcp(self) -> np.ndarray:
+        self.robot.update(self.q)  # a no-op at the q of the last update
         return self.T_wb @ self.robot.pose(self.robot.tcp)
 
     @property
