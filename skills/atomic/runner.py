@@ -363,10 +363,6 @@ class CompiledSkill:
         w_task, M_wrench = ctx.w_task, getattr(self, "M_wrench", None)
         clik, admittance, monitors = self.clik, self.admittance, self.monitors
         n = 0
-        # Per-step references, not copies: sim.q, the Jacobian and q̇ are fresh arrays every step, so the
-        # log's q and twist columns are filled in one pass after the loop (two slice writes less per step)
-        qs: list[np.ndarray] = []
-        twists: list[tuple[int, np.ndarray, np.ndarray]] = []
         for n in range(n_max + 1):
             t_start = clock()
             t = ctx.t = n * dt
@@ -407,10 +403,10 @@ class CompiledSkill:
             if clik.qp is not None and clik.qp.fell_back:
                 fell_back += 1
             row[0] = t
-            qs.append(sim.q)  # q and the twist columns are filled after the loop (see `logged`)
+            row[1:8] = sim.q
             if tf is not None:
                 if admittance:  # its Jacobian is the task-frame twist Jacobian already
-                    twists.append((n, self.twist_output.J, qd))
+                    np.dot(self.twist_output.J, qd, out=row[14:20])
                 else:
                     np.dot(tf.J, qd, out=ctx.v_task)
                     R = tf.T[:3, :3]
@@ -427,17 +423,4 @@ class CompiledSkill:
         else:
             t_ev = ctx.t
         rows = n if (first is not None and stop_on_event) else n + 1  # a stopping step logs no command
-        _fill_deferred(log, qs, twists)
         return SkillResult(spec.name, event, outcome, t_ev, n, log[:rows], fell_back)
-
-
-def _fill_deferred(log: np.ndarray, qs: list[np.ndarray], twists: list[tuple[int, np.ndarray, np.ndarray]]) -> None:
-    """The log's q columns and task-frame twist columns (J q̇ per step, as np.dot gives it: matmul on the
-    stacked C-contiguous arrays computes the same sums), from the references the loop kept."""
-    if qs:
-        log[: len(qs), 1:8] = qs
-    if twists:
-        idx = [i for i, _, _ in twists]
-        J = np.array([j for _, j, _ in twists])
-        qd = np.array([q for _, _, q in twists])
-        log[idx, 14:20] = np.matmul(J, qd[:, :, None])[:, :, 0]
