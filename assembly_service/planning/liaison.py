@@ -5,9 +5,9 @@ from collections.abc import Mapping
 from typing import Literal
 
 import trimesh
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from assembly_service.package.models import AssemblyPackage
+from assembly_service.package.models import AssemblyPackage, Model
 from assembly_service.planning import graphio
 from assembly_service.planning.geometry import Scene
 
@@ -20,17 +20,14 @@ def contact_tolerance(pkg: AssemblyPackage) -> float:
     return max(2.0 * pkg.tessellation.linear_deflection, MIN_CONTACT_TOLERANCE)
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
-
-class LiaisonNode(_Model):
+class LiaisonNode(Model):
     part: str
     fixed: bool
     moved_by: list[str] = Field(description="tasks whose moving part this is")
 
 
-class LiaisonEdge(_Model):
+class LiaisonEdge(Model):
     a: str = Field(description="for a task edge, the moving part")
     b: str = Field(description="for a task edge, the fixed part")
     kind: Literal["task", "contact"]
@@ -41,7 +38,7 @@ class LiaisonEdge(_Model):
     uncovered: bool = Field(description="a contact that no task covers")
 
 
-class LiaisonGraph(_Model):
+class LiaisonGraph(Model):
     schema_version: Literal["1.0"] = SCHEMA_VERSION
     assembly: str
     contact_tolerance: float = Field(description="m")

@@ -5,9 +5,9 @@ from collections.abc import Mapping
 from typing import Literal
 
 import trimesh
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from assembly_service.package.models import AssemblyPackage, InsertParameters
+from assembly_service.package.models import AssemblyPackage, InsertParameters, Model
 from assembly_service.planning.cell import CellConfig, default_cell
 from assembly_service.planning.errors import PlanningError
 from assembly_service.planning.parameters import ApplicationParameters, application_parameters, grasp_in_part
@@ -20,11 +20,8 @@ from assembly_service.planning.steps import Step, task_steps, tool_change_steps
 SCHEMA_VERSION = "1.0"
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
-
-class PlanEntry(_Model):
+class PlanEntry(Model):
     index: int
     task: str
     type: Literal["insert", "place", "screw"]
@@ -40,7 +37,7 @@ class PlanEntry(_Model):
     steps: list[Step]
 
 
-class Plan(_Model):
+class Plan(Model):
     schema_version: Literal["1.0"] = SCHEMA_VERSION
     assembly: str
     cell: CellConfig

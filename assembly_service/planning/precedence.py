@@ -18,9 +18,9 @@ from typing import Literal
 import networkx as nx
 import numpy as np
 import trimesh
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from assembly_service.package.models import AssemblyPackage
+from assembly_service.package.models import AssemblyPackage, Model
 from assembly_service.planning import graphio
 from assembly_service.planning.counting import EXACT_LIMIT, count_linear_extensions
 from assembly_service.planning.errors import BlockedTaskError, PlanningError, PrecedenceCycleError
@@ -44,17 +44,14 @@ def sweep_tolerance(pkg: AssemblyPackage) -> float:
     return max(2.0 * pkg.tessellation.linear_deflection, MIN_SWEEP_TOLERANCE)
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
-
-class PrecedenceNode(_Model):
+class PrecedenceNode(Model):
     task: str
     moving_part: str
     removal_direction: Vec3 = Field(description="reverse of the assembly direction, assembly frame")
 
 
-class PrecedenceEdge(_Model):
+class PrecedenceEdge(Model):
     before: str = Field(description="task done first")
     after: str = Field(description="task done later")
     reason: Literal["blocking", "user"]
@@ -64,19 +61,19 @@ class PrecedenceEdge(_Model):
     detail: str
 
 
-class PrecedenceConflict(_Model):
+class PrecedenceConflict(Model):
     before: str
     after: str
     detail: str
     geometric_path: list[str] = Field(description="tasks from `after` to `before` that the geometry forces")
 
 
-class DirectionBlockers(_Model):
+class DirectionBlockers(Model):
     direction: Vec3
     blocked_by: list[str]
 
 
-class UntaskedPart(_Model):
+class UntaskedPart(Model):
     """A movable part that no task places: present from the start, with the axis directions it could leave by."""
 
     part: str
@@ -84,7 +81,7 @@ class UntaskedPart(_Model):
     directions: list[DirectionBlockers]
 
 
-class PrecedenceGraph(_Model):
+class PrecedenceGraph(Model):
     schema_version: Literal["1.0"] = SCHEMA_VERSION
     assembly: str
     nodes: list[PrecedenceNode]

@@ -8,34 +8,31 @@ from __future__ import annotations
 
 import functools
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from assembly_service.package.models import InsertParameters
+from assembly_service.package.models import InsertParameters, Model
 from assembly_service.planning.errors import PlanningError
 
 MM_PER_M = 1000.0
 SOURCE = "fuzzy.insertion_rulebase"
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
 
-
-class RuleFiring(_Model):
+class RuleFiring(Model):
     index: int
     text: str
     strength: float = Field(ge=0, le=1, description="degree of the rule's antecedent")
     activation: float = Field(ge=0, description="weight * strength: the cut applied to the consequent")
 
 
-class OutOfUniverse(_Model):
+class OutOfUniverse(Model):
     variable: str
     value: float = Field(description="the input as given, mm")
     universe: tuple[float, float]
     used: float = Field(description="the universe edge the inference used instead, mm")
 
 
-class ProcessParameters(_Model):
+class ProcessParameters(Model):
     source: str = SOURCE
     inputs_mm: dict[str, float] = Field(description="the rule base's inputs: length, diameter, clearance (mm)")
     insertion_force: float = Field(description="force setpoint along the task frame z, N")
