@@ -80,3 +80,20 @@ def export_saved(model_path: str, package_dir: str) -> dict:
     print("exported {} parts, {} frames, {} tasks to {}".format(
         len(content["parts"]), len(content["frames"]), len(content["tasks"]), package_dir))
     return content
+
+
+def save_and_export(doc, generator_file: str) -> None:
+    """Validate `doc`, save it as <name>.FCStd where the generator writes, and export its package from
+    the saved file (unless ARBENCH_SAMPLE_NO_EXPORT is set)."""
+    from arbench_workbench import core
+
+    for problem in core.validate(doc):
+        print(problem)
+    out = out_dir(generator_file)
+    path = os.path.join(out, doc.Name + ".FCStd")
+    if os.path.exists(path):  # else FreeCAD keeps the old file as a .FCStd1 backup
+        os.remove(path)
+    doc.saveAs(path)
+    FreeCAD.closeDocument(doc.Name)
+    if not os.environ.get("ARBENCH_SAMPLE_NO_EXPORT"):
+        export_saved(path, os.path.join(out, "package"))

@@ -85,19 +85,9 @@ def annotate(doc, fixture, housing, rotors, lid):
 
 
 def main():
-    out = st.out_dir(__file__)
     doc = FreeCAD.newDocument("compressor")
     annotate(doc, *build(doc))
-    problems = core.validate(doc)
-    for p in problems:
-        print(p)
-    path = os.path.join(out, "compressor.FCStd")
-    if os.path.exists(path):  # else FreeCAD keeps the old file as a .FCStd1 backup
-        os.remove(path)
-    doc.saveAs(path)
-    FreeCAD.closeDocument(doc.Name)
-    if not os.environ.get("ARBENCH_SAMPLE_NO_EXPORT"):
-        st.export_saved(path, os.path.join(out, "package"))
+    st.save_and_export(doc, __file__)
 
 
 if "." not in __name__:  # run by freecadcmd (module name "generate") or python; not when imported as a package
