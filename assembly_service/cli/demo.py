@@ -14,11 +14,14 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import io
 import json
 import sys
 import tempfile
 from pathlib import Path
 from typing import Any
+
+from assembly_service.cli.files import write_atomic
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 COMPRESSOR_MODEL = REPO_ROOT / "cad_samples" / "compressor" / "compressor.FCStd"
@@ -115,7 +118,9 @@ def _write_trace(out: Path, task: str, result, setpoint: float) -> dict[str, Any
     from skills.atomic import LOG_COLUMNS
 
     csv_path, png_path = out / f"{task}_force.csv", out / f"{task}_force.png"
-    np.savetxt(csv_path, result.log, delimiter=",", header=",".join(LOG_COLUMNS), comments="", fmt="%.6g")
+    csv_text = io.StringIO()
+    np.savetxt(csv_text, result.log, delimiter=",", header=",".join(LOG_COLUMNS), comments="", fmt="%.6g")
+    write_atomic(csv_path, csv_text.getvalue())
     t, fz, vz, depth = (result.column(c) for c in ("t", "fz", "vz", "depth"))
     fig, (ax_f, ax_v) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     ax_f.plot(t, fz, label="measured $F_z$")
@@ -127,8 +132,10 @@ def _write_trace(out: Path, task: str, result, setpoint: float) -> dict[str, Any
     ax_v.set_xlabel("time [s]")
     fig.suptitle(f"{task}: cylinder_insert")
     fig.tight_layout()
-    fig.savefig(png_path, dpi=110)
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=110)
     plt.close(fig)
+    write_atomic(png_path, png.getvalue())
     print(f"  {task}: depth {depth[-1] * 1e3:.1f} mm, final F_z {fz[-1]:.1f} N; trace in {csv_path.name}, {png_path.name}")
     return {"depth": float(depth[-1]), "final_force_z": float(fz[-1]), "trace_csv": str(csv_path),
             "trace_png": str(png_path)}
@@ -144,7 +151,7 @@ def run_demo(out: Path, use_freecad: bool = True) -> dict[str, Any]:
     executed = execute_inserts(package_dir, plan, out)
     result = {"package": str(package_dir), "sequence": plan["plan"]["sequence"],
               "precedence": precedence.get("edges", []), "execution": executed}
-    (out / "demo.json").write_text(json.dumps(result, indent=2) + "\n")
+    write_atomic(out / "demo.json", json.dumps(result, indent=2) + "\n")
     return result
 
 

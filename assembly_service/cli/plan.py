@@ -10,10 +10,11 @@ import io
 import json
 import os
 import sys
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import Any, Callable, Iterator
+
+from assembly_service.cli.files import write_atomic
 
 DEFAULT_URL = "http://127.0.0.1:8000"
 CHUNK = 256 * 1024
@@ -193,18 +194,6 @@ def format_plan(assembly: dict[str, Any], precedence: dict[str, Any], plan: dict
     for w in doc.get("warnings", []):
         lines.append(f"warning: {w}")
     return "\n".join(lines) + "\n"
-
-
-def write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -4,11 +4,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import os
-import tempfile
 from pathlib import Path
 
 from pydantic import BaseModel
+
+from assembly_service.cli.files import write_atomic
 
 LAYER_SCHEMA_MODULES = ("assembly_service.schemas", "fuzzy.schemas", "skills.schemas")
 DEFAULT_DIR = Path(__file__).resolve().parents[2] / "schemas"
@@ -44,13 +44,9 @@ def stale(directory: Path) -> list[str]:
 
 
 def write(directory: Path) -> list[str]:
-    directory.mkdir(parents=True, exist_ok=True)
     written = []
     for fname, model in all_schemas().items():
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{fname}.")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(render(model))
-        os.replace(tmp, directory / fname)
+        write_atomic(directory / fname, render(model))
         written.append(fname)
     return written
 
