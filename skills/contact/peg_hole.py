@@ -139,6 +139,27 @@ class PegInHole:
         self.T_peg_part_frame = Tp @ shift
         self.T_hole_part_frame = Th @ FLIP_Z if self._flip_hole else Th
 
+    def kernel_args(self) -> dict:
+        """The constant geometry and the bound frames, as the compiled kernel (`_peg_hole_kernel.c`) takes them."""
+        if self.T_peg_part_frame is None or self.T_hole_part_frame is None:
+            raise ContactError(f"{self.name}: bind(world) was not called")
+        return dict(hole_radius=self.hole_radius, hole_depth=self.hole_depth, hole_chamfer=self.hole_chamfer,
+                    peg_radius=self.peg_radius, peg_chamfer=self.peg_chamfer, peg_length=self.peg_length,
+                    r_tip=self.r_tip, top_face_width=self.top_face_width, under_wall=self._under_wall,
+                    block=tuple(self._block), through=self.through, hole_segments=self._hole_segments,
+                    hole_labels=self._hole_labels, peg_segments=self._peg_segments, peg_stations=self._peg_stations,
+                    hole_stations=self._hole_stations, face_dirs=self._face_dirs, face_scale=self._face_scale,
+                    T_peg_part_frame=np.ascontiguousarray(self.T_peg_part_frame, dtype=float),
+                    T_hole_part_frame=np.ascontiguousarray(self.T_hole_part_frame, dtype=float))
+
+    def kernel_keys(self) -> tuple[tuple, ...]:
+        """The contact keys by the kernel's key slot: peg vertices, hole vertices, face samples."""
+        return (*self._keys_peg, *self._keys_hole, *self._keys_face)
+
+    def kernel_sources(self) -> tuple[str, ...]:
+        """The contact sources by the kernel's source index: the hole's features, then the peg's."""
+        return (*self._hole_sources, *self._peg_sources)
+
     # --- geometry -----------------------------------------------------------------------------
     def peg_in_hole_frame(self, T_world_peg_part: np.ndarray, T_world_hole_part: np.ndarray) -> np.ndarray:
         """The peg frame (z out of the tip) in the hole frame (z out of the hole), 4x4."""
