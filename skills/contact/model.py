@@ -5,34 +5,43 @@ describe and from FCL on the part meshes for everything else. The force law is t
 all: a penalty normal force F_n = max(0, k δ + c δ̇) and Coulomb friction through a tangential
 spring-damper anchor per contact that sticks while |F_t| < μ F_n and slips (the anchor is
 dragged along) at μ F_n. Every part but the held one is static.
+
+PegInHole pairs go through the compiled kernel (`_peg_hole_kernel.c`: their geometry and the force law,
+one call per pair and step) when it is built and current, see `compiled.py`; `compiled=False` keeps
+the pure-Python path, the reference the kernel is tested against.
 """
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 
 import numpy as np
 
 from skills.world import WorldModel
 
+from . import compiled as _compiled
 from .exceptions import ContactError
 from .mesh import MeshBody, mesh_contacts
 from .params import ContactParams, PairCoefficients
+from .peg_hole import PegInHole
 from .raw import RawContact
-from .result import ContactResult
+from .result import CompiledRecords, ContactResult
 
 
 class ContactModel:
     """Contact wrench on the held part against every other part of the world."""
 
     def __init__(self, world: WorldModel, params: ContactParams | None = None, pairs: Sequence = (),
-                 *, load_meshes: bool = True, mesh_margin: float = 1e-3) -> None:
+                 *, load_meshes: bool = True, mesh_margin: float = 1e-3, compiled: bool | None = None) -> None:
+        """`compiled`: step PegInHole pairs through the C kernel; None: when it is available (required under
+        ARBENCH_STRICT), True: required (a ContactError says why it is not), False: the pure-Python path."""
         self.world = world
         self.params = params or ContactParams()
         self.pairs = list(pairs)
         self.mesh_margin = mesh_margin
         self._materials = {p.name: p.material for p in world.parts}
-        self._poses = {p.name: p.pose.matrix() for p in world.parts}
+        self._poses = {p.name: np.array(p.pose.matrix(), dtype=float) for p in world.parts}  # C order, float64
         self._bodies: dict[str, MeshBody] = {}
         if load_meshes:
             for part in world.parts:
@@ -44,6 +53,21 @@ class ContactModel:
             raise ContactError("pair names must be unique")
         for pair in self.pairs:
             pair.bind(world)
+        self.compiled = _compiled.use_compiled(compiled)  # True: PegInHole pairs are stepped by the C kernel
+        # per compiled pair: (kernel, its two record buffers as arrays, its sources by index); the kernels hold
+        # this model's friction anchors of those pairs, so they are per model, not per pair object
+        self._kernels: dict[str, tuple] = {}
+        if self.compiled:
+            mod = _compiled.module()
+            for pair in self.pairs:
+                if type(pair) is PegInHole:  # a subclass may change hits(): it keeps the Python path
+                    kernel = mod.PegHoleKernel(**pair.kernel_args())
+                    buffers = np.asarray(kernel)
+                    self._kernels[pair.name] = (kernel, (buffers[0], buffers[1]), pair.kernel_sources())
+        self.compiled_pairs: tuple[str, ...] = tuple(self._kernels)  # names of the pairs the kernel steps
+        # weak references to the last two results whose records are in kernel buffers (see step)
+        self._older: weakref.ref | None = None
+        self._newer: weakref.ref | None = None
         self._coeffs: dict[tuple[str, str], PairCoefficients] = {}
         self.held: str | None = None
         self.broadphase_slab = 0.005  # m: how far the held part moves before its mesh neighbours are re-found
@@ -64,12 +88,17 @@ class ContactModel:
         self.held = part
         self._broadphase = None
         self.reset()
+        if part is not None:
+            self._held_pairs(part)  # the pair rows and the kernels' force law, now rather than in the first step
 
     def set_part_pose(self, part: str, T_world_part: np.ndarray) -> None:
         """Move a part that is not held (e.g. where the gripper released it)."""
         if part not in self._poses:
             raise ContactError(f"set_part_pose: no part named '{part}' in the world")
-        self._poses[part] = np.array(T_world_part, dtype=float)
+        T = np.array(T_world_part, dtype=float)
+        if T.shape != (4, 4):
+            raise ContactError(f"set_part_pose: T_world_part must be a 4x4 transform (got shape {T.shape})")
+        self._poses[part] = T
         if part in self._bodies:
             self._bodies[part].set_pose(self._poses[part])
         self._broadphase = None
@@ -80,6 +109,8 @@ class ContactModel:
     def reset(self) -> None:
         """Forget the friction anchors (every contact starts unstretched)."""
         self._anchors.clear()
+        for kernel, _, _ in self._kernels.values():
+            kernel.reset()
         for pair in self.pairs:
             if hasattr(pair, "reset"):
                 pair.reset()
@@ -145,18 +176,32 @@ class ContactModel:
         return names
 
     # --- force law ----------------------------------------------------------------------------
-    def _held_pairs(self, held: str) -> list[tuple]:
-        """(hits of the held part at its pose and the other part's, other part, coefficients) per pair."""
+    def _held_pairs(self, held: str) -> tuple:
+        """The held part's pairs: (rows, the other parts), a row per pair in order, cached per held part.
+
+        A row is (kernel step, other part, peg held, kernel, record buffers, sources) for a pair the kernel
+        steps (configured here with the held part's role and coefficients), else (None, other part,
+        coefficients, hits) with hits(T_held, T_other) giving the Python path's flat tuples.
+        """
         cached = self._pair_cache
         if cached is None or cached[0] != held:
             rows = []
             for pair in self.pairs:
-                hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
-                if pair.peg_part == held:
-                    rows.append((hits, pair.hole_part, self.coefficients(held, pair.hole_part)))
-                elif pair.hole_part == held:
-                    rows.append((_held_hole(hits), pair.peg_part, self.coefficients(held, pair.peg_part)))
-            cached = self._pair_cache = (held, rows)
+                if held not in (pair.peg_part, pair.hole_part):
+                    continue
+                peg_held = pair.peg_part == held
+                other = pair.hole_part if peg_held else pair.peg_part
+                k = self.coefficients(held, other)
+                compiled = self._kernels.get(pair.name)
+                if compiled is not None:
+                    kernel, buffers, sources = compiled
+                    kernel.configure(peg_held, k.stiffness, k.damping, k.mu, k.tangential_stiffness,
+                                     k.tangential_damping)
+                    rows.append((kernel.step, other, peg_held, kernel, buffers, sources))
+                else:
+                    hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
+                    rows.append((None, other, k, hits if peg_held else _held_hole(hits)))
+            cached = self._pair_cache = (held, (rows, [row[1] for row in rows]))
         return cached[1]
 
     def step(self, T_world_held: np.ndarray, twist_world, dt: float) -> ContactResult:
@@ -166,6 +211,8 @@ class ContactModel:
         """
         if self.held is None:
             self._anchors.clear()
+            for kernel, _, _ in self._kernels.values():
+                kernel.reset()
             return ContactResult(wrench=np.zeros(6))
         T = np.array(T_world_held, dtype=float)
         if T.shape != (4, 4):
@@ -173,22 +220,81 @@ class ContactModel:
         tw = twist_world.tolist() if isinstance(twist_world, np.ndarray) else [float(c) for c in twist_world]
         if len(tw) != 6:
             raise ContactError(f"step: twist_world must have 6 entries (v, ω), got {len(tw)}")
+        if not self.compiled:
+            return self._step_python(T, tw, dt)
+        held = self.held
+        poses = self._poses
+        poses[held] = T
+        # A kernel writes its records into one of its two buffers, in turn; the result of two steps ago reads
+        # the buffer this step overwrites, so it copies its records out first if anyone still holds it.
+        older = self._older
+        if older is not None:
+            res = older()
+            if res is not None:
+                res._detach()
+        self._older, self._newer = self._newer, None
+        pc = self._pair_cache
+        rows, analytic = pc[1] if pc is not None and pc[0] == held else self._held_pairs(held)
+        w = np.zeros(6)  # the kernels add their pairs' wrenches into it
+        records: list = []
+        rowsT = None
+        acc = None  # the Python path's wrench, when a pair or mesh has contacts there
+        anchors: dict = {}
+        for row in rows:
+            kstep = row[0]
+            if kstep is not None:
+                _, other, peg_held, kernel, buffers, sources = row
+                n = kstep(T, poses[other], tw, dt, w) if peg_held else kstep(poses[other], T, tw, dt, w)
+                if n:
+                    records.append(CompiledRecords(buffers[kernel.buffer_index], n, sources))
+            else:  # a pair model the kernel does not cover (ScrewThread): the Python force law, in pair order
+                hs = row[3](T, poses[row[1]])
+                if hs:
+                    rowsT = rowsT or T.tolist()
+                    acc = _sum(acc, _force_law(((hs, row[2], True),), tw, rowsT, dt, self._anchors, anchors,
+                                               records))
+        body = self._bodies.get(held)
+        if body is not None:
+            rowsT = rowsT or T.tolist()
+            body.T, body._rows, body._synced = T, rowsT, False  # the lazy set_pose: FCL only syncs on a query
+            names = self._mesh_candidates(held, body, analytic)
+            if names:
+                box = body.world_box()
+                batches = []
+                for name in names:
+                    other_body = self._bodies[name]
+                    if other_body.overlaps(box, self.mesh_margin):
+                        raws = mesh_contacts(body, other_body, self.params.max_contacts,
+                                             self.params.max_mesh_penetration)
+                        if raws:
+                            batches.append(([_hit(c) for c in raws], self.coefficients(held, name), False))
+                if batches:
+                    acc = _sum(acc, _force_law(batches, tw, rowsT, dt, self._anchors, anchors, records))
+        self._anchors = anchors  # contacts that ended this step forget their anchors
+        if acc is not None:
+            w += acc
+        res = ContactResult(wrench=w, records=records)
+        if records:
+            self._newer = weakref.ref(res)
+        return res
+
+    def _step_python(self, T: np.ndarray, tw: list[float], dt: float) -> ContactResult:
+        """The pure-Python step: the reference the compiled kernel is tested against."""
         held = self.held
         poses = self._poses
         poses[held] = T
         # the geometry: (hits, coefficients, keys unique) per other part, normals pushing the held part out
         batches = []
-        analytic = []
         pc = self._pair_cache
-        for hits, other, coeffs in (pc[1] if pc is not None and pc[0] == held else self._held_pairs(held)):
-            hs = hits(T, poses[other])
-            analytic.append(other)
+        rows, analytic = pc[1] if pc is not None and pc[0] == held else self._held_pairs(held)
+        for row in rows:
+            hs = row[3](T, poses[row[1]])
             if hs:
-                batches.append((hs, coeffs, True))
-        rows = T.tolist()
+                batches.append((hs, row[2], True))
+        rowsT = T.tolist()
         body = self._bodies.get(held)
         if body is not None:
-            body.T, body._rows, body._synced = T, rows, False  # the lazy set_pose: FCL only syncs on a query
+            body.T, body._rows, body._synced = T, rowsT, False  # the lazy set_pose: FCL only syncs on a query
             names = self._mesh_candidates(held, body, analytic)
             box = body.world_box() if names else None
             for name in names:
@@ -200,51 +306,67 @@ class ContactModel:
         if not batches:
             self._anchors = {}
             return ContactResult(wrench=np.zeros(6))
-        ox, oy, oz = rows[0][3], rows[1][3], rows[2][3]
-        vx, vy, vz, wx, wy, wz = tw
-        fx = fy = fz = tx = ty = tz = 0.0
-        records = []
-        record = records.append
-        old, anchors = self._anchors, {}
-        sqrt = math.sqrt
-        for hs, k, unique in batches:
-            K, C, mu = k.stiffness, k.damping, k.mu
-            KT, CT = k.tangential_stiffness, k.tangential_damping
-            prior = old.get if unique else _prior(anchors, old)
-            for h in hs:
-                px, py, pz, nx, ny, nz, depth, key, _, scale, mu_scale = h
-                rx, ry, rz = px - ox, py - oy, pz - oz
-                # velocity of the held part's material point at the contact
-                ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
-                vn = ux * nx + uy * ny + uz * nz
-                fn = scale * (K * depth - C * vn)
-                if fn <= 0.0:
-                    record((h, 0.0, 0.0, 0.0, 0.0, False))
-                    continue
-                ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
-                d = prior(key)
-                if d is None:
-                    dx, dy, dz = ux * dt, uy * dt, uz * dt
-                else:
-                    ax, ay, az = d
-                    dn = ax * nx + ay * ny + az * nz  # keep the anchor in the current tangent plane
-                    dx, dy, dz = ax - dn * nx + ux * dt, ay - dn * ny + uy * dt, az - dn * nz + uz * dt
-                kt, ct = scale * KT, scale * CT
-                gx, gy, gz = -kt * dx - ct * ux, -kt * dy - ct * uy, -kt * dz - ct * uz
-                limit = mu * mu_scale * fn
-                mag = sqrt(gx * gx + gy * gy + gz * gz)
-                sliding = mag > limit
-                if sliding:
-                    f = limit / mag
-                    gx, gy, gz = gx * f, gy * f, gz * f
-                    dx, dy, dz = -gx / kt, -gy / kt, -gz / kt  # the anchor is dragged along
-                anchors[key] = (dx, dy, dz)
-                Fx, Fy, Fz = fn * nx + gx, fn * ny + gy, fn * nz + gz
-                fx, fy, fz = fx + Fx, fy + Fy, fz + Fz
-                tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
-                record((h, fn, gx, gy, gz, sliding))
+        records: list = []
+        anchors: dict = {}
+        wrench = _force_law(batches, tw, rowsT, dt, self._anchors, anchors, records)
         self._anchors = anchors  # contacts that ended this step forget their anchors
-        return ContactResult(wrench=np.array([fx, fy, fz, tx, ty, tz]), records=records)
+        return ContactResult(wrench=np.array(wrench), records=records)
+
+
+def _force_law(batches, tw, rows, dt: float, old: dict, anchors: dict, records: list) -> tuple[float, ...]:
+    """The penalty normal force and the Coulomb friction of each hit of `batches`, and their wrench about the
+    held part's origin (rows: T_world_held as nested lists), world axes.
+
+    batches: (hits, coefficients, keys unique) each; old: the last step's anchors by contact key; this step's
+    go into `anchors`; each contact appends its record (hit, normal force, friction xyz, sliding) to `records`.
+    The compiled kernel (_peg_hole_kernel.c, force_law) is this loop in C.
+    """
+    ox, oy, oz = rows[0][3], rows[1][3], rows[2][3]
+    vx, vy, vz, wx, wy, wz = tw
+    fx = fy = fz = tx = ty = tz = 0.0
+    record = records.append
+    sqrt = math.sqrt
+    for hs, k, unique in batches:
+        K, C, mu = k.stiffness, k.damping, k.mu
+        KT, CT = k.tangential_stiffness, k.tangential_damping
+        prior = old.get if unique else _prior(anchors, old)
+        for h in hs:
+            px, py, pz, nx, ny, nz, depth, key, _, scale, mu_scale = h
+            rx, ry, rz = px - ox, py - oy, pz - oz
+            # velocity of the held part's material point at the contact
+            ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
+            vn = ux * nx + uy * ny + uz * nz
+            fn = scale * (K * depth - C * vn)
+            if fn <= 0.0:
+                record((h, 0.0, 0.0, 0.0, 0.0, False))
+                continue
+            ux, uy, uz = ux - vn * nx, uy - vn * ny, uz - vn * nz  # tangential velocity
+            d = prior(key)
+            if d is None:
+                dx, dy, dz = ux * dt, uy * dt, uz * dt
+            else:
+                ax, ay, az = d
+                dn = ax * nx + ay * ny + az * nz  # keep the anchor in the current tangent plane
+                dx, dy, dz = ax - dn * nx + ux * dt, ay - dn * ny + uy * dt, az - dn * nz + uz * dt
+            kt, ct = scale * KT, scale * CT
+            gx, gy, gz = -kt * dx - ct * ux, -kt * dy - ct * uy, -kt * dz - ct * uz
+            limit = mu * mu_scale * fn
+            mag = sqrt(gx * gx + gy * gy + gz * gz)
+            sliding = mag > limit
+            if sliding:
+                f = limit / mag
+                gx, gy, gz = gx * f, gy * f, gz * f
+                dx, dy, dz = -gx / kt, -gy / kt, -gz / kt  # the anchor is dragged along
+            anchors[key] = (dx, dy, dz)
+            Fx, Fy, Fz = fn * nx + gx, fn * ny + gy, fn * nz + gz
+            fx, fy, fz = fx + Fx, fy + Fy, fz + Fz
+            tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
+            record((h, fn, gx, gy, gz, sliding))
+    return fx, fy, fz, tx, ty, tz
+
+
+def _sum(acc: tuple | None, wrench: tuple) -> tuple:
+    return wrench if acc is None else tuple(a + b for a, b in zip(acc, wrench))
 
 
 def _near(bodies: dict, held: str, skip, box, margin: float) -> list[str]:
