@@ -31,7 +31,8 @@ ensure_system_packages() {
 
 ensure_venv() {
     local stamp="$venv/.arbench-installed" want
-    want="$(sha256sum pyproject.toml | cut -d' ' -f1)"
+    # the build inputs: the metadata, and the C extension's setup and sources (a stale .so would be used)
+    want="$(cat pyproject.toml setup.py $(find skills -name '*.c' | sort) 2>/dev/null | sha256sum | cut -d' ' -f1)"
     if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then return 0; fi
     log "creating the virtual environment in .venv"
     [ -x "$venv/bin/python" ] || python3 -m venv "$venv"

@@ -33,3 +33,10 @@ def test_dockerfile_installs_the_project_and_every_layer(repo_root):
     for layer in ("arbench_workbench", "assembly_service", "fuzzy", "skills"):
         assert f"COPY {layer} " in text
     assert "pip install" in text and '"arbench", "serve"' in text
+
+
+def test_dockerfile_builds_the_c_extension_with_a_compiler(repo_root):
+    text = (repo_root / "Dockerfile").read_text()
+    assert re.search(r"COPY .*\bsetup\.py\b", text), "setup.py (the contact kernel's build) is not copied"
+    build = text.split("\nFROM ")[0]
+    assert "gcc" in build and "pip wheel" in build
