@@ -38,5 +38,5 @@ def test_dockerfile_installs_the_project_and_every_layer(repo_root):
 def test_dockerfile_builds_the_c_extension_with_a_compiler(repo_root):
     text = (repo_root / "Dockerfile").read_text()
     assert re.search(r"COPY .*\bsetup\.py\b", text), "setup.py (the contact kernel's build) is not copied"
-    build = text.split("\nFROM ")[0]
+    build = text.split("\nFROM ")[1]  # the first stage (a comment heads the file)
     assert "gcc" in build and "pip wheel" in build
