@@ -6,6 +6,8 @@ The baseline runs the same loop in the same process with the same QP solved thro
 (qpOASES). The big rotor is grasped, brought to its bore, and the steps of its insertion are timed.
 The contact query is timed in a second run (its timing wrapper would otherwise add to the step's figures);
 `step_without_contact_us` is that run's step minus its query, step by step (the wrapper's own cost included).
+The 10 s real-time factor is measured twice: with the compiled PegInHole contact kernel (the default) and
+with the pure-Python contact model it replaced (`realtime_factor_python_contact`, the baseline).
 The machine is shared, so each run is cut into WINDOWS consecutive windows and the quietest one's
 median and p99 are reported (the median over all steps is there too).
 """
@@ -25,6 +27,7 @@ from skills.sim.cell import TABLE_II, compressor_cell, make_cell_sim
 
 PART = "big_rotor"
 STEPS = 4500
+RTF_SECONDS = 10.0  # the simulated length of the real-time-factor runs
 BASELINE = "casadi:qpoases"
 
 
@@ -47,8 +50,8 @@ class _TimedContact:
         return getattr(self.model, name)
 
 
-def _at_the_bore(cell, qp_backend: str):
-    cs = make_cell_sim(cell)
+def _at_the_bore(cell, qp_backend: str, compiled_contact: bool | None = None):
+    cs = make_cell_sim(cell, compiled_contact=compiled_contact)
     cs.runner.qp_backend = "daqp"
     task = cell.insert_for(PART)
     tab = TABLE_II[PART]
@@ -111,9 +114,9 @@ def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns,
     return rest, _stats(contact), res.t
 
 
-def _realtime_factor(cell, seconds: float = 10.0) -> tuple[float, float, str]:
+def _realtime_factor(cell, seconds: float = RTF_SECONDS, compiled_contact: bool | None = None) -> tuple[float, float, str]:
     """Simulated seconds per wall second, and per CPU second of this thread (immune to other load)."""
-    cs, spec = _at_the_bore(cell, "daqp")
+    cs, spec = _at_the_bore(cell, "daqp", compiled_contact)
     compiled = cs.runner.compile(spec)
     t0, c0 = time.perf_counter(), time.thread_time()
     res = compiled.run(stop_on_event=False, duration=seconds)
@@ -162,6 +165,11 @@ def _solvers(cell, n: int = 3000) -> dict[str, float]:
     return out
 
 
+def cell_uses_kernel(cell) -> bool:
+    """Whether the default contact model of this cell steps its pairs through the C kernel."""
+    return bool(make_cell_sim(cell).contact.compiled_pairs)
+
+
 def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("control: building the compressor cell")
     cell = compressor_cell()
@@ -179,9 +187,12 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     with _stdout_to_stderr():
         base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 3, clock=time.thread_time_ns)
     log(f"control:   in CPU time: median {base_cpu['median']} µs, p99 {base_cpu['p99']} µs")
-    log("control: a 10 s cylinder_insert at 1 kHz")
-    rtf, rtf_cpu, event = _realtime_factor(cell)
+    log(f"control: a {RTF_SECONDS:g} s cylinder_insert at 1 kHz")
+    rtf, rtf_cpu, event = _realtime_factor(cell, RTF_SECONDS)
     log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
+    log(f"control: the same {RTF_SECONDS:g} s with the pure-Python contact model (the previous approach, the baseline)")
+    rtf_py, rtf_py_cpu, event_py = _realtime_factor(cell, RTF_SECONDS, compiled_contact=False)
+    log(f"control:   {rtf_py:.1f}x by the wall clock, {rtf_py_cpu:.1f}x by CPU time (first event: {event_py})")
     with _stdout_to_stderr():
         solvers = _solvers(cell)
     log("control: the same QP per solver (µs per solve): " + ", ".join(f"{k} {v}" for k, v in solvers.items()))
@@ -194,6 +205,8 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
         "cylinder_insert_step_cpu_us": cpu,
         "baseline_step_cpu_us": base_cpu,
         "realtime_factor_cpu": round(rtf_cpu, 2),
+        "realtime_factor_python_contact": round(rtf_py, 2),
+        "contact_kernel": "compiled" if cell_uses_kernel(cell) else "pure Python",
         "contact_query_us": ours_contact,
         "step_without_contact_us": rest,
         "qp_solve_us": solvers,

@@ -149,8 +149,10 @@ class CellSim:
 
 
 def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tuple[float, float] = (0.0, 0.0),
-                  sensor_bias=(0.0,) * 6, solver: str = "qp", q0=None) -> CellSim:
-    """Build the robot, contact model, F/T sensor, simulator and skill runner for a cell."""
+                  sensor_bias=(0.0,) * 6, solver: str = "qp", q0=None, compiled_contact: bool | None = None) -> CellSim:
+    """Build the robot, contact model, F/T sensor, simulator and skill runner for a cell.
+
+    `compiled_contact` is ContactModel's `compiled` (None: the C kernel when it is built; False: pure Python)."""
     from skills.atomic.runner import SkillRunner
     from skills.contact import ContactModel, ContactParams, FTSensor
     from skills.robot import load_robot
@@ -159,7 +161,7 @@ def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tu
     config = config or SimConfig()
     robot = load_robot()
     params = contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS)
-    contact = ContactModel(cell.world, params, pairs=cell.pairs)
+    contact = ContactModel(cell.world, params, pairs=cell.pairs, compiled=compiled_contact)
     sensor = FTSensor(bias=sensor_bias, noise_std=sensor_noise, seed=config.seed)
     sim = Simulator(robot, cell.world, cell.home_q if q0 is None else q0, config, contact=contact, sensor=sensor)
     return CellSim(cell, robot, contact, sim, SkillRunner(sim, robot, solver=solver))
