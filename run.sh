@@ -14,6 +14,12 @@ missing_apt_packages() {
     for pkg in "${apt_packages[@]}"; do
         dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || printf '%s\n' "$pkg"
     done
+    # what building the venv needs, checked on the tools themselves (python3 may not be Debian's):
+    # a C compiler and Python's headers for the contact kernel, and venv with pip
+    command -v cc >/dev/null || printf '%s\n' gcc libc6-dev
+    python3 -c 'import os, sysconfig; raise SystemExit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' \
+        2>/dev/null || printf '%s\n' python3-dev
+    [ -x "$venv/bin/python" ] || python3 -c 'import ensurepip, venv' 2>/dev/null || printf '%s\n' python3-venv
 }
 
 ensure_system_packages() {
