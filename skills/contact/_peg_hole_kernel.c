@@ -470,10 +470,10 @@ static const char *buffer_shape(const Py_buffer *v, char *text, size_t size)
 /* A float64, C-contiguous, aligned array of the given shape (n1 = 0: 1-D), read in place. */
 static int get_array(PyObject *obj, const char *name, Py_ssize_t n0, Py_ssize_t n1, int writable, Py_buffer *v)
 {
-    const char *what = n1 ? "a 4x4 float64 array" : "a float64 array of 6";
+    const char *what = n1 ? "4x4 float64 array" : "float64 array of 6";
     if (PyObject_GetBuffer(obj, v, writable ? PyBUF_RECORDS : PyBUF_RECORDS_RO) < 0) {
         PyErr_Clear();
-        PyErr_Format(PyExc_TypeError, "%s must be %s%s (got %.100s)", name, writable ? "a writable " : "",
+        PyErr_Format(PyExc_TypeError, "%s must be a %s%s (got %.100s)", name, writable ? "writable " : "",
                      what, Py_TYPE(obj)->tp_name);
         return -1;
     }
@@ -483,7 +483,7 @@ static int get_array(PyObject *obj, const char *name, Py_ssize_t n0, Py_ssize_t 
                      v->format ? v->format : "B");
     }
     else if (v->ndim != (n1 ? 2 : 1) || v->shape[0] != n0 || (n1 && v->shape[1] != n1)) {
-        PyErr_Format(PyExc_ValueError, "%s must be %s (got shape %s)", name, what,
+        PyErr_Format(PyExc_ValueError, "%s must be a %s (got shape %s)", name, what,
                      buffer_shape(v, text, sizeof text));
     }
     else if (!PyBuffer_IsContiguous(v, 'C')) {
@@ -829,7 +829,7 @@ static PyObject *Kernel_hits(Kernel *self, PyObject *const *args, Py_ssize_t nar
     PyObject *out = PyList_New(n);
     for (int i = 0; out != NULL && i < n; i++) {
         const double *h = rows + REC * i;
-        PyObject *t = Py_BuildValue("(ddddddiiddd)", h[0], h[1], h[2], h[3], h[4], h[5], h[6], (int)h[7], (int)h[8],
+        PyObject *t = Py_BuildValue("(dddddddiidd)", h[0], h[1], h[2], h[3], h[4], h[5], h[6], (int)h[7], (int)h[8],
                                     h[9], h[10]);
         if (t == NULL)
             Py_CLEAR(out);

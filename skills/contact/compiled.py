@@ -11,6 +11,7 @@ unnoticed. Installed from a wheel there is no .c to compare against, and the bui
 from __future__ import annotations
 
 import hashlib
+import importlib
 import os
 import warnings
 from pathlib import Path
@@ -34,7 +35,7 @@ def source_sha256() -> str | None:
 
 def _load() -> tuple[ModuleType | None, str | None]:
     try:
-        from . import _peg_hole_kernel as mod
+        mod = importlib.import_module(f"{__package__}._peg_hole_kernel")
     except ImportError as exc:
         return None, f"the compiled contact kernel is not built ({exc}); build it with `{REBUILD}`"
     expected, built = source_sha256(), getattr(mod, "SOURCE_SHA256", "")
