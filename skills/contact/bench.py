@@ -9,6 +9,10 @@ clear inside the bore, one-point wall contact (the tip), two-point contact (tip 
 on the other side: the insertion's steady state), and resting on the bottom (the tip face on the bottom
 and the tip ring on the wall). The baseline is python-fcl mesh-mesh collide on the package meshes for
 the two-point poses. `contact_step_us` is the two-point phase (the figure the older runs reported).
+
+Each phase is timed through the compiled kernel (the default path, when it is built) and, in the same run,
+through the pure-Python path (`compiled=False`), its baseline: `phases_us[phase]["python"]` and
+`speedup_vs_python`. `kernel_step_us` is the kernel's own call (geometry and force law) on the two-point poses.
 """
 from __future__ import annotations
 
@@ -19,6 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from . import compiled as _compiled
 from . import testbed as tb
 from .model import ContactModel
 from .params import ContactParams
@@ -53,9 +58,10 @@ def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
     pair = tb.package_pair(inserts["big_rotor"])
     away = np.eye(4)
     away[:3, 3] = (0.0, 1.0, 0.5)
-    analytic = ContactModel(world, ContactParams(), [pair])
+    analytic = ContactModel(world, ContactParams(), [pair])  # compiled when the kernel is built
+    python = ContactModel(world, ContactParams(), [tb.package_pair(inserts["big_rotor"])], compiled=False)
     meshes = ContactModel(world, ContactParams(max_contacts=64))
-    for m in (analytic, meshes):
+    for m in (analytic, python, meshes):
         for i, part in enumerate(("lid", "small_rotor")):  # out of the way, as on the cell's shelf
             T_away = away.copy()
             T_away[0, 3] = 0.4 * i
@@ -64,25 +70,39 @@ def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
     twist = np.array([0.0, 0.0, -0.03, 0.0, 0.0, 0.0])
     T_hole = analytic.part_pose("housing")
     phases = _phases(world, pair)
-    figures: dict = {"phases_us": {}}
-    log(f"contact bench: the big rotor, {len(phases)} phases x 64 poses, {repeats} steps each")
+    path = "compiled kernel" if analytic.compiled else f"pure Python ({_compiled.unavailable_reason()})"
+    figures: dict = {"compiled": analytic.compiled, "phases_us": {}}
+    log(f"contact bench: the big rotor, {len(phases)} phases x 64 poses, {repeats} steps each, through the {path}, "
+        f"beside the pure-Python path")
     for name, poses in phases.items():
-        analytic.reset()
-        n = float(np.mean([len(analytic.step(T, twist, 1e-3).contacts) for T in poses]))
-        it = iter(range(10**9))
-        stats = _timed(lambda: analytic.step(poses[next(it) % 64], twist, 1e-3), repeats)
-        figures["phases_us"][name] = {**stats, "contacts": round(n, 2)}
+        timed = {}
+        for label, model in (("compiled", analytic), ("python", python)):
+            model.reset()
+            n = float(np.mean([len(model.step(T, twist, 1e-3).contacts) for T in poses]))
+            it = iter(range(10**9))
+            timed[label] = _timed(lambda: model.step(poses[next(it) % 64], twist, 1e-3), repeats)
+        stats, base = timed["compiled"], timed["python"]
+        figures["phases_us"][name] = {**stats, "contacts": round(n, 2), "python": base,
+                                      "speedup_vs_python": round(base["median"] / stats["median"], 1)}
         log(f"  ContactModel.step {name:15s} median {stats['median']:7.1f} us  p99 {stats['p99']:7.1f} us  "
-            f"({n:.1f} contacts)")
+            f"({n:.1f} contacts); pure Python median {base['median']:7.1f} us  p99 {base['p99']:7.1f} us")
     two_point = phases["two_point_wall"]
     it = iter(range(10**9))
     figures["peg_in_hole_query_us"] = _timed(lambda: pair.hits(two_point[next(it) % 64], T_hole), repeats)
+    if analytic.compiled:
+        kernel = analytic._kernels[pair.name][0]  # configured for the held big rotor by set_held
+        w, tw = np.zeros(6), twist.tolist()
+        figures["kernel_step_us"] = _timed(lambda: kernel.step(two_point[next(it) % 64], T_hole, tw, 1e-3, w),
+                                           repeats)
+        log(f"  the kernel's own call (two-point: geometry and force law) median "
+            f"{figures['kernel_step_us']['median']:.2f} us")
     figures["contact_step_us"] = {k: figures["phases_us"]["two_point_wall"][k] for k in ("median", "p99")}
+    figures["python_contact_step_us"] = figures["phases_us"]["two_point_wall"]["python"]
     figures["free_space_step_us"] = {k: figures["phases_us"]["free_space"][k] for k in ("median", "p99")}
     figures["fcl_mesh_step_us"] = _timed(lambda: meshes.step(two_point[next(it) % 64], twist, 1e-3),
                                          max(50, repeats // 40))
     query = figures["peg_in_hole_query_us"]["median"]
-    log(f"  analytic PegInHole query (two-point, geometry only) median {query:.1f} us")
+    log(f"  analytic PegInHole query in Python (two-point, geometry only) median {query:.1f} us")
     log(f"  baseline: FCL mesh step (two-point poses)          median {figures['fcl_mesh_step_us']['median']:.1f} us"
         f"  p99 {figures['fcl_mesh_step_us']['p99']:.1f} us")
     figures["speedup_vs_fcl"] = round(figures["fcl_mesh_step_us"]["median"] / figures["contact_step_us"]["median"], 1)
