@@ -53,7 +53,7 @@ def module() -> ModuleType | None:
         _loaded = _load()
         if _loaded[1] is not None:
             warnings.warn(_loaded[1] + "; the contact model falls back to the pure-Python path", RuntimeWarning,
-                          stacklevel=3)
+                          stacklevel=4)  # at the ContactModel(...) call
     return _loaded[0]
 
 
