@@ -211,9 +211,9 @@ static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, dou
         if (lowest > 0.0)
             return 0;
         double t = (reach - pz) / bz;
-        t = L < t ? L : t;
+        t = t < L ? t : L;  /* Python's min(L, t) and max(n0, n1), NaN included */
         double n0 = hypot(px, py), n1 = hypot(px + t * bx, py + t * by);
-        if ((k->through || lowest > -H) && (n0 > n1 ? n0 : n1) + r <= R)
+        if ((k->through || lowest > -H) && (n1 > n0 ? n1 : n0) + r <= R)
             return 0;  /* clear inside the bore */
     }
     else if (pz - r > 0.0 && pz + L * bz - r > 0.0) {
