@@ -14,6 +14,7 @@ median and p99 are reported (the median over all steps is there too).
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import sys
 import time
@@ -102,6 +103,7 @@ def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns,
         timed = _TimedContact(cs.sim.contact)
         cs.sim.contact = timed
     ns = np.zeros(steps, dtype=np.int64)
+    gc.collect()
     res = cs.runner.compile(spec).run(stop_on_event=False, duration=(steps - 1) * cs.sim.cfg.dt, step_ns=ns,
                                       clock=clock)
     if res.event != "max_duration" and not res.ok:
@@ -118,6 +120,7 @@ def _realtime_factor(cell, seconds: float = RTF_SECONDS, compiled_contact: bool 
     """Simulated seconds per wall second, and per CPU second of this thread (immune to other load)."""
     cs, spec = _at_the_bore(cell, "daqp", compiled_contact)
     compiled = cs.runner.compile(spec)
+    gc.collect()  # start from a clean heap: the cyclic garbage of earlier runs would otherwise be collected in this one
     t0, c0 = time.perf_counter(), time.thread_time()
     res = compiled.run(stop_on_event=False, duration=seconds)
     wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
@@ -173,6 +176,12 @@ def cell_uses_kernel(cell) -> bool:
 def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("control: building the compressor cell")
     cell = compressor_cell()
+    log(f"control: a {RTF_SECONDS:g} s cylinder_insert at 1 kHz")
+    rtf, rtf_cpu, event = _realtime_factor(cell, RTF_SECONDS)
+    log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
+    log(f"control: the same {RTF_SECONDS:g} s with the pure-Python contact model (the previous approach, the baseline)")
+    rtf_py, rtf_py_cpu, event_py = _realtime_factor(cell, RTF_SECONDS, compiled_contact=False)
+    log(f"control:   {rtf_py:.1f}x by the wall clock, {rtf_py_cpu:.1f}x by CPU time (first event: {event_py})")
     log(f"control: {STEPS} cylinder_insert steps with DAQP (condensed QP)")
     ours, _, _ = _measure(cell, "daqp", STEPS)
     rest, ours_contact, _ = _measure(cell, "daqp", STEPS, time_contact=True)
@@ -187,12 +196,6 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     with _stdout_to_stderr():
         base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 3, clock=time.thread_time_ns)
     log(f"control:   in CPU time: median {base_cpu['median']} µs, p99 {base_cpu['p99']} µs")
-    log(f"control: a {RTF_SECONDS:g} s cylinder_insert at 1 kHz")
-    rtf, rtf_cpu, event = _realtime_factor(cell, RTF_SECONDS)
-    log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
-    log(f"control: the same {RTF_SECONDS:g} s with the pure-Python contact model (the previous approach, the baseline)")
-    rtf_py, rtf_py_cpu, event_py = _realtime_factor(cell, RTF_SECONDS, compiled_contact=False)
-    log(f"control:   {rtf_py:.1f}x by the wall clock, {rtf_py_cpu:.1f}x by CPU time (first event: {event_py})")
     with _stdout_to_stderr():
         solvers = _solvers(cell)
     log("control: the same QP per solver (µs per solve): " + ", ".join(f"{k} {v}" for k, v in solvers.items()))
