@@ -20,7 +20,7 @@ from types import ModuleType
 from .exceptions import ContactError
 
 SOURCE = Path(__file__).with_name("_peg_hole_kernel.c")
-REBUILD = "pip install -e . --no-deps --no-build-isolation"
+REBUILD = "./run.sh setup (or: .venv/bin/pip install -e .)"
 
 _loaded: tuple[ModuleType | None, str | None] | None = None  # (module, why not), found once per process
 
