@@ -574,6 +574,22 @@ static int get_rows(PyObject *obj, const char *name, int width, int max_n, doubl
     return (int)n;
 }
 
+/* A non-empty polyline's segments, (ax, ay, dx, dy, 1/|d|²) rows, into out; returns the count (-1: error set). */
+static int get_segments(PyObject *obj, const char *name, int max_n, Segment *out)
+{
+    double buf[MAX_HOLE_SEG * 5];
+    int n = get_rows(obj, name, 5, max_n, buf);
+    if (n == 0)
+        PyErr_Format(PyExc_ValueError, "%s must not be empty", name);
+    if (n < 1)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        Segment g = {buf[5 * i], buf[5 * i + 1], buf[5 * i + 2], buf[5 * i + 3], buf[5 * i + 4]};
+        out[i] = g;
+    }
+    return n;
+}
+
 /* --- the type ---------------------------------------------------------------------------------- */
 
 static void Kernel_dealloc(Kernel *self)
@@ -607,23 +623,16 @@ static int Kernel_init(Kernel *self, PyObject *args, PyObject *kw)
             PyErr_Format(PyExc_ValueError, "%s must be > 0", positive[i]);
             return -1;
         }
-    double buf[MAX_HOLE_SEG * 5], st[MAX_STATIONS * 2];
+    double st[MAX_STATIONS * 2];
     if (!PyTuple_Check(block) || !PyArg_ParseTuple(block, "dd", &self->block_rho, &self->block_z)) {
         PyErr_Clear();
         PyErr_SetString(PyExc_TypeError, "block must be a (rho, z) tuple of floats: the ring block's outer corner");
         return -1;
     }
-    int n = get_rows(hsegs, "hole_segments", 5, MAX_HOLE_SEG, buf);
-    if (n < 1) {
-        if (n == 0)
-            PyErr_SetString(PyExc_ValueError, "hole_segments must not be empty");
+    int n = get_segments(hsegs, "hole_segments", MAX_HOLE_SEG, self->hseg);
+    if (n < 0)
         return -1;
-    }
     self->n_hseg = n;
-    for (int i = 0; i < n; i++) {
-        Segment g = {buf[5 * i], buf[5 * i + 1], buf[5 * i + 2], buf[5 * i + 3], buf[5 * i + 4]};
-        self->hseg[i] = g;
-    }
     PyObject *labels = PySequence_Fast(hlabels, "hole_labels must be a sequence of ints");
     if (labels == NULL)
         return -1;
@@ -644,17 +653,9 @@ static int Kernel_init(Kernel *self, PyObject *args, PyObject *kw)
         self->hlabel[i] = (int)label;
     }
     Py_DECREF(labels);
-    n = get_rows(psegs, "peg_segments", 5, MAX_PEG_SEG, buf);
-    if (n < 1) {
-        if (n == 0)
-            PyErr_SetString(PyExc_ValueError, "peg_segments must not be empty");
+    if ((n = get_segments(psegs, "peg_segments", MAX_PEG_SEG, self->pseg)) < 0)
         return -1;
-    }
     self->n_pseg = n;
-    for (int i = 0; i < n; i++) {
-        Segment g = {buf[5 * i], buf[5 * i + 1], buf[5 * i + 2], buf[5 * i + 3], buf[5 * i + 4]};
-        self->pseg[i] = g;
-    }
     if ((n = get_rows(pst, "peg_stations", 2, MAX_STATIONS, st)) < 0)
         return -1;
     self->n_pst = n;
