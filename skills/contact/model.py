@@ -237,9 +237,8 @@ class ContactModel:
         rows, analytic = pc[1] if pc is not None and pc[0] == held else self._held_pairs(held)
         w = np.zeros(6)  # the kernels add their pairs' wrenches into it
         records: list = []
-        rowsT = None
-        acc = None  # the Python path's wrench, when a pair or mesh has contacts there
-        anchors: dict = {}
+        rowsT = T.tolist()
+        batches = []  # what the kernel does not cover (ScrewThread pairs, meshes): the Python force law
         for row in rows:
             kstep = row[0]
             if kstep is not None:
@@ -247,36 +246,39 @@ class ContactModel:
                 n = kstep(T, poses[other], tw, dt, w) if peg_held else kstep(poses[other], T, tw, dt, w)
                 if n:
                     records.append(CompiledRecords(buffers[kernel.buffer_index], n, sources))
-            else:  # a pair model the kernel does not cover (ScrewThread): the Python force law, in pair order
+            else:
                 hs = row[3](T, poses[row[1]])
                 if hs:
-                    rowsT = rowsT or T.tolist()
-                    acc = _sum(acc, _force_law(((hs, row[2], True),), tw, rowsT, dt, self._anchors, anchors,
-                                               records))
-        body = self._bodies.get(held)
-        if body is not None:
-            rowsT = rowsT or T.tolist()
-            body.T, body._rows, body._synced = T, rowsT, False  # the lazy set_pose: FCL only syncs on a query
-            names = self._mesh_candidates(held, body, analytic)
-            if names:
-                box = body.world_box()
-                batches = []
-                for name in names:
-                    other_body = self._bodies[name]
-                    if other_body.overlaps(box, self.mesh_margin):
-                        raws = mesh_contacts(body, other_body, self.params.max_contacts,
-                                             self.params.max_mesh_penetration)
-                        if raws:
-                            batches.append(([_hit(c) for c in raws], self.coefficients(held, name), False))
-                if batches:
-                    acc = _sum(acc, _force_law(batches, tw, rowsT, dt, self._anchors, anchors, records))
+                    batches.append((hs, row[2], True))
+        batches += self._mesh_batches(held, T, rowsT, analytic)
+        anchors: dict = {}
+        if batches:
+            w += _force_law(batches, tw, rowsT, dt, self._anchors, anchors, records)
         self._anchors = anchors  # contacts that ended this step forget their anchors
-        if acc is not None:
-            w += acc
         res = ContactResult(wrench=w, records=records)
         if records:
             self._newer = weakref.ref(res)
         return res
+
+    def _mesh_batches(self, held: str, T: np.ndarray, rowsT: list, analytic) -> list[tuple]:
+        """(hits, coefficients, keys unique = False) per part whose mesh the held part's touches (FCL) at T;
+        rowsT is T as nested lists, `analytic` the parts its pair models already cover."""
+        body = self._bodies.get(held)
+        if body is None:
+            return []
+        body.T, body._rows, body._synced = T, rowsT, False  # the lazy set_pose: FCL only syncs on a query
+        names = self._mesh_candidates(held, body, analytic)
+        if not names:
+            return []
+        box = body.world_box()
+        batches = []
+        for name in names:
+            other_body = self._bodies[name]
+            if other_body.overlaps(box, self.mesh_margin):
+                raws = mesh_contacts(body, other_body, self.params.max_contacts, self.params.max_mesh_penetration)
+                if raws:  # two patches may round to the same key: the second then reads the first's anchor
+                    batches.append(([_hit(c) for c in raws], self.coefficients(held, name), False))
+        return batches
 
     def _step_python(self, T: np.ndarray, tw: list[float], dt: float) -> ContactResult:
         """The pure-Python step: the reference the compiled kernel is tested against."""
@@ -292,17 +294,7 @@ class ContactModel:
             if hs:
                 batches.append((hs, row[2], True))
         rowsT = T.tolist()
-        body = self._bodies.get(held)
-        if body is not None:
-            body.T, body._rows, body._synced = T, rowsT, False  # the lazy set_pose: FCL only syncs on a query
-            names = self._mesh_candidates(held, body, analytic)
-            box = body.world_box() if names else None
-            for name in names:
-                other_body = self._bodies[name]
-                if other_body.overlaps(box, self.mesh_margin):
-                    raws = mesh_contacts(body, other_body, self.params.max_contacts, self.params.max_mesh_penetration)
-                    if raws:  # two patches may round to the same key: the second then reads the first's anchor
-                        batches.append(([_hit(c) for c in raws], self.coefficients(held, name), False))
+        batches += self._mesh_batches(held, T, rowsT, analytic)
         if not batches:
             self._anchors = {}
             return ContactResult(wrench=np.zeros(6))
@@ -363,10 +355,6 @@ def _force_law(batches, tw, rows, dt: float, old: dict, anchors: dict, records: 
             tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
             record((h, fn, gx, gy, gz, sliding))
     return fx, fy, fz, tx, ty, tz
-
-
-def _sum(acc: tuple | None, wrench: tuple) -> tuple:
-    return wrench if acc is None else tuple(a + b for a, b in zip(acc, wrench))
 
 
 def _near(bodies: dict, held: str, skip, box, margin: float) -> list[str]:
