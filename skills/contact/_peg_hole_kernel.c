@@ -167,6 +167,20 @@ static inline void emit(double *row, const double *W, double x, double y, double
         depth, key, source, scale);
 }
 
+/* A point (X, Y, Z) of the peg inside the hole's solid, pushed out to the surface point hole_sdf found:
+ * the normal points from the point to it, in the meridian plane (X, Y)/rho (x when on the axis). */
+static inline void emit_hole_hit(double *row, const double *W, double X, double Y, double Z, double rho, Hit h,
+                                 int key, double scale)
+{
+    double dr = (h.qx - rho) / h.depth;
+    double ex = 1.0, ey = 0.0;
+    if (rho > 1e-12) {
+        ex = X / rho;
+        ey = Y / rho;
+    }
+    emit(row, W, X, Y, Z, dr * ex, dr * ey, (h.qy - Z) / h.depth, h.depth, key, h.seg, scale);
+}
+
 static void matmul4(const double *A, const double *B, double *out)
 {
     for (int i = 0; i < 4; i++)
@@ -264,14 +278,7 @@ static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, dou
             || ((h.seg == BOTTOM || h.seg == TOP || h.seg == BASE || h.seg == UNDERSIDE)
                 && !(i == 0 && h.seg == TOP)))
             continue;
-        double dr = (h.qx - rho) / h.depth;
-        double ex = 1.0, ey = 0.0;
-        if (rho > 1e-12) {
-            ex = X / rho;
-            ey = Y / rho;
-        }
-        emit(out + REC * n++, W, X, Y, Z, dr * ex, dr * ey, (h.qy - Z) / h.depth, h.depth, peg_key0 + i,
-             h.seg, 1.0);
+        emit_hole_hit(out + REC * n++, W, X, Y, Z, rho, h, peg_key0 + i, 1.0);
     }
 
     /* 2) hole vertex rings against the peg's chamfer and side */
@@ -349,14 +356,7 @@ static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, dou
             Hit h = hole_sdf(k, rho, Z);
             if (h.seg < 0 || (h.seg != BOTTOM && h.seg != BASE) || h.depth <= EPS)
                 continue;
-            double dr = (h.qx - rho) / h.depth;
-            double ex = 1.0, ey = 0.0;
-            if (rho > 1e-12) {
-                ex = X / rho;
-                ey = Y / rho;
-            }
-            emit(out + REC * n++, W, X, Y, Z, dr * ex, dr * ey, (h.qy - Z) / h.depth, h.depth, face_key0 + i,
-                 h.seg, scale);
+            emit_hole_hit(out + REC * n++, W, X, Y, Z, rho, h, face_key0 + i, scale);
         }
     }
     return n;

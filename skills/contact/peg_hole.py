@@ -281,10 +281,7 @@ class PegInHole:
             # overlap near the rim, which the fixed face samples would miss); the bottom is sampled.
             if hit is None or hit[1] <= _EPS or (hit[0] in _HOLE_FACES and not (i == 0 and hit[0] == _TOP)):
                 continue
-            sg, depth, qr, qz = hit
-            dr = (qr - rho) / depth
-            ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
-            _emit(out, Wh, X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_peg[i], hole_names[sg])
+            _emit_hole_hit(out, Wh, X, Y, Z, rho, hit, self._keys_peg[i], hole_names[hit[0]])
 
         # 2) hole vertex rings against the peg's chamfer and side.
         if abs(bz) > 1e-9:
@@ -350,11 +347,7 @@ class PegInHole:
                 hit = self._hole_sdf(rho, Z)
                 if hit is None or hit[0] not in (_BOTTOM, _BASE) or hit[1] <= _EPS:
                     continue
-                sg, depth, qr, qz = hit
-                dr = (qr - rho) / depth
-                ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
-                _emit(out, Wh, X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, self._keys_face[i], hole_names[sg],
-                      scale)
+                _emit_hole_hit(out, Wh, X, Y, Z, rho, hit, self._keys_face[i], hole_names[hit[0]], scale)
         return out
 
 
@@ -367,6 +360,15 @@ def _emit(out: list, Wh, x, y, z, nx, ny, nz, depth, key, source, scale=1.0) -> 
                 r20 * x + r21 * y + r22 * z + tz,
                 r00 * nx + r01 * ny + r02 * nz, r10 * nx + r11 * ny + r12 * nz, r20 * nx + r21 * ny + r22 * nz,
                 depth, key, source, scale, 1.0))
+
+
+def _emit_hole_hit(out: list, Wh, X, Y, Z, rho, hit, key, source, scale=1.0) -> None:
+    """A point (X, Y, Z) of the peg inside the hole's solid, pushed out to the surface point `hit`
+    (_hole_sdf's) found: the normal points from the point to it, in the meridian plane (x when on the axis)."""
+    _, depth, qr, qz = hit
+    dr = (qr - rho) / depth
+    ex, ey = (X / rho, Y / rho) if rho > 1e-12 else (1.0, 0.0)
+    _emit(out, Wh, X, Y, Z, dr * ex, dr * ey, (qz - Z) / depth, depth, key, source, scale)
 
 
 def _segments(vertices: list[tuple[float, float]]) -> list[tuple[float, float, float, float, float]]:
