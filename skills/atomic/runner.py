@@ -58,6 +58,23 @@ def _vec(v, dim: int, what: str) -> np.ndarray:
     return a
 
 
+def _progress(advance: Callable[[], float], window: int) -> Callable[[], tuple[float, float | None]]:
+    """Per call (one a step): the advance now and `window` calls ago (None until that many were made),
+    from a ring of the last `window` advances."""
+    hist = [0.0] * window
+    count = [0]
+
+    def step() -> tuple[float, float | None]:
+        a = advance()
+        i = count[0]
+        count[0] = i + 1
+        j = i % window
+        old = hist[j]
+        hist[j] = a
+        return a, (old if i >= window else None)
+    return step
+
+
 class _Ctx:
     """What monitors and inputs read each step (all base-frame, controller's belief)."""
 
@@ -307,36 +324,22 @@ class CompiledSkill:
         if m.type == "depth_reached":
             return lambda: depth() >= thr
         if m.type == "stalled":
-            window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
-            hist = [0.0] * window  # a ring of the last `window` advances
-            state = [0]
+            progress = _progress(advance, max(1, int(round(float(m.duration) / sim.cfg.dt))))
             depth = math.inf if m.depth is None else float(m.depth)
 
             def check() -> bool:
-                a = advance()
-                i = state[0]
-                state[0] = i + 1
-                j = i % window
-                old = hist[j]
-                hist[j] = a
-                return i >= window and ctx.t - t0 >= after and a < depth and a - old < thr
+                a, old = progress()
+                return old is not None and ctx.t - t0 >= after and a < depth and a - old < thr
             return check
         if m.type == "torque_above_before_depth":
             expected = float(m.depth)
             return lambda: abs(ctx.tz) > thr and armed() and depth() < expected
         if m.type == "drop_detected":
-            window = max(1, int(round(float(m.duration) / sim.cfg.dt)))
-            hist = [0.0] * window
-            state = [0]
+            progress = _progress(advance, max(1, int(round(float(m.duration) / sim.cfg.dt))))
 
             def check() -> bool:
-                a = advance()
-                i = state[0]
-                state[0] = i + 1
-                j = i % window
-                old = hist[j]
-                hist[j] = a
-                return i >= window and ctx.t - t0 >= after and a - old >= thr
+                a, old = progress()
+                return old is not None and ctx.t - t0 >= after and a - old >= thr
             return check
         raise SkillError(f"monitor '{m.event}': unknown type {m.type}")  # pragma: no cover - Literal-checked
 
