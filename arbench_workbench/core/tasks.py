@@ -123,6 +123,14 @@ def _direction(peg: Side, hole: Side) -> Vector:
     return geometry.unit(-mouth_out)
 
 
+def _axial_overlap(moving: Side, fixed: Side, direction: Vector) -> float:
+    """How far the moving cylinder (its chamfers included) and the fixed one overlap along their common axis,
+    in the assembled pose (negative: a gap)."""
+    m_lo, m_hi = moving.interval_along(fixed.origin, direction, extend_chamfers=True)
+    f_lo, f_hi = fixed.interval_along(fixed.origin, direction)
+    return min(m_hi, f_hi) - max(m_lo, f_lo)
+
+
 def _leading_end(side: Side, direction: Vector) -> str:
     return "lo" if side.outward("lo").dot(direction) > 0 else "hi"
 
@@ -137,10 +145,7 @@ def insert_parameters(moving: Side, fixed: Side, *, angular_tolerance: float = A
         raise AnnotationError("the peg {} (diameter {:.4f} mm) is larger than the hole {} (diameter {:.4f} mm)"
                               .format(moving.label, d, fixed.label, D))
     direction = _direction(moving, fixed)
-    u = direction
-    peg_lo, peg_hi = moving.interval_along(fixed.origin, u, extend_chamfers=True)
-    hole_lo, hole_hi = fixed.interval_along(fixed.origin, u)
-    overlap = min(peg_hi, hole_hi) - max(peg_lo, hole_lo)
+    overlap = _axial_overlap(moving, fixed, direction)
     if overlap <= 1e-6:
         raise AnnotationError("the peg {} and the hole {} do not overlap along their axis in the assembled pose"
                               .format(moving.label, fixed.label))
@@ -238,9 +243,7 @@ def screw_parameters(moving: Side, fixed: Side, pitch: Optional[float], *,
             raise AnnotationError("set the Pitch of the screw {} (diameter {:.3f} mm is no ISO coarse size)"
                                   .format(moving.label, nominal))
     direction = _direction(moving, fixed)
-    s_lo, s_hi = moving.interval_along(fixed.origin, direction, extend_chamfers=True)
-    h_lo, h_hi = fixed.interval_along(fixed.origin, direction)
-    engagement = min(s_hi, h_hi) - max(s_lo, h_lo)
+    engagement = _axial_overlap(moving, fixed, direction)
     if engagement <= 1e-6:
         raise AnnotationError("the screw {} does not reach into the threaded hole {} in the assembled pose"
                               .format(moving.label, fixed.label))
