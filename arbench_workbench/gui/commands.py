@@ -58,8 +58,18 @@ class _Command:
             _report_once(self.name, exc)
             return False
 
+    select = None  # the selection rule (a gui.selection function, as a staticmethod) it needs; None: any
+    select_hint = ""  # what to select, said when the selection does not fit the rule
+
     def fits(self, picks) -> bool:
-        return True
+        return self.select is None or self.select(picks) is not None
+
+    def chosen(self, picks):
+        """What `select` finds in the selection; a ValueError saying what to select when it does not fit."""
+        found = self.select(picks)
+        if found is None:
+            raise ValueError(self.select_hint)
+        return found
 
     def Activated(self):
         doc = FreeCAD.ActiveDocument
@@ -94,14 +104,11 @@ class PartFrameCommand(_Command):
     menu_text = "Part frame"
     tooltip = "Add the part frame of the selected part (its origin and axes, the frame its features are given in)"
 
-    def fits(self, picks):
-        return selection.one_part(picks) is not None
+    select = staticmethod(selection.one_part)
+    select_hint = "select one part"
 
     def run(self, doc, picks):
-        part = selection.one_part(picks)
-        if part is None:
-            raise ValueError("select one part")
-        return _core().make_part_frame(part)
+        return _core().make_part_frame(self.chosen(picks))
 
 
 class FeatureFrameCommand(_Command):
@@ -111,13 +118,11 @@ class FeatureFrameCommand(_Command):
     tooltip = ("Add a feature frame on the selected vertex, edge or face: a circle's centre, a face's centre "
                "with z along its normal, a cylinder's axis... Double-click the frame to offset it.")
 
-    def fits(self, picks):
-        return selection.one_element(picks) is not None
+    select = staticmethod(selection.one_element)
+    select_hint = "select one vertex, edge or face of a part"
 
     def run(self, doc, picks):
-        pick = selection.one_element(picks)
-        if pick is None:
-            raise ValueError("select one vertex, edge or face of a part")
+        pick = self.chosen(picks)
         return _core().make_feature_frame(pick.obj, pick.subname, picked_point=pick.point)
 
     def after(self, created):
@@ -132,31 +137,25 @@ class GraspFrameCommand(_Command):
     tooltip = ("Mark where the gripper takes the part: a grasp frame on the selected face, edge or vertex; the "
                "gripper comes in along the frame's -z (its Approach property)")
 
-    def fits(self, picks):
-        return selection.one_element(picks) is not None
+    select = staticmethod(selection.one_element)
+    select_hint = "select one vertex, edge or face of a part"
 
     def run(self, doc, picks):
-        pick = selection.one_element(picks)
-        if pick is None:
-            raise ValueError("select one vertex, edge or face of a part")
+        pick = self.chosen(picks)
         return _core().make_grasp_frame(pick.obj, pick.subname)
 
 
 class _TaskCommand(_Command):
     kind = ""
-
-    def fits(self, picks):
-        return selection.two_faces_on_two_parts(picks) is not None
+    select = staticmethod(selection.two_faces_on_two_parts)
+    select_hint = "select a face of the moving part, then a face of the fixed part"
 
     def pitch(self):
         """(accepted, pitch in mm or None) for a screw task."""
         return True, None
 
     def run(self, doc, picks):
-        pair = selection.two_faces_on_two_parts(picks)
-        if pair is None:
-            raise ValueError("select a face of the moving part, then a face of the fixed part")
-        moving, fixed = pair
+        moving, fixed = self.chosen(picks)
         kwargs = {}
         if self.kind == "screw":
             accepted, pitch = self.pitch()
@@ -203,16 +202,13 @@ class SymmetryCommand(_Command):
     tooltip = ("Say how the selected part is symmetric (axisymmetric, or n-fold) about the z axis of its "
                "part frame or of one of its feature frames, so the planner may turn it freely about that axis")
 
-    def fits(self, picks):
-        return selection.part_and_optional_frame(picks) is not None
+    select = staticmethod(selection.part_and_optional_frame)
+    select_hint = "select one part, and optionally one of its frames"
 
     def run(self, doc, picks):
         from arbench_workbench.gui.panels import SymmetryDialog
 
-        found = selection.part_and_optional_frame(picks)
-        if found is None:
-            raise ValueError("select one part, and optionally one of its frames")
-        part, frame = found
+        part, frame = self.chosen(picks)
         answer = SymmetryDialog(part, frames_of(doc, part, selection.OFFSET_FRAME_KINDS), chosen=frame).ask()
         if answer is None:
             return None
@@ -238,14 +234,11 @@ class TaskOrderCommand(_Command):
     tooltip = ("Require that the first selected task is done before the second (a user precedence, "
                "kept in the assembly package beside the planner's own)")
 
-    def fits(self, picks):
-        return selection.two_tasks(picks) is not None
+    select = staticmethod(selection.two_tasks)
+    select_hint = "select the task that comes first, then the task that comes after it"
 
     def run(self, doc, picks):
-        pair = selection.two_tasks(picks)
-        if pair is None:
-            raise ValueError("select the task that comes first, then the task that comes after it")
-        before, after = pair
+        before, after = self.chosen(picks)
         _core().set_precedence(before, after)
         FreeCAD.Console.PrintMessage("ARBench: '{}' before '{}'\n".format(before.Label, after.Label))
         return None
@@ -258,11 +251,10 @@ class EditFrameCommand(_Command):
     tooltip = ("Offset the selected feature, grasp or task frame: a translation and roll-pitch-yaw, in the "
                "frame's own axes, from where its sub-element puts it")
 
-    def fits(self, picks):
-        return selection.one_frame(picks) is not None
+    select = staticmethod(selection.one_frame)
 
     def Activated(self):
-        frame = selection.one_frame(selection.current_picks())
+        frame = self.select(selection.current_picks())
         if frame is not None:
             FreeCADGui.ActiveDocument.setEdit(frame.Name, 0)
 
