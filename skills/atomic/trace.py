@@ -10,6 +10,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -67,7 +68,8 @@ def write(out_dir: Path) -> tuple[Path, Path]:
     lines = [",".join(CSV_COLUMNS)]
     for name, r in zip(names, data):
         lines.append(",".join([f"{r[0]:.4f}", name] + [f"{v:.5g}" for v in r[1:]]))
-    _atomic_write(csv_path, "\n".join(lines) + "\n")
+    text = "\n".join(lines) + "\n"
+    _write_atomic(csv_path, lambda tmp: tmp.write_text(text))
 
     t = data[:, 0]
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
@@ -88,19 +90,25 @@ def write(out_dir: Path) -> tuple[Path, Path]:
         ax.grid(alpha=0.3)
     axes[0].set_title("big rotor insertion, task frame (z into the bore): Table II F_z,des = −33.5 N, dither 1.33 N m")
     fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=out_dir)
-    os.close(fd)
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, png_path)
+    try:
+        _write_atomic(png_path, lambda tmp: fig.savefig(tmp, dpi=110, format="png"))
+    finally:
+        plt.close(fig)
     return csv_path, png_path
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
+def _write_atomic(path: Path, write: Callable[[Path], object]) -> None:
+    """`write(tmp)` fills a temporary file beside `path`, which then replaces it: a reader never sees half a
+    file, and a failed write leaves neither a half file nor the temporary one."""
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 if __name__ == "__main__":
