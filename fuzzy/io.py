@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
 
@@ -106,19 +107,26 @@ def dump_yaml(spec: RuleBaseSpec) -> str:
     return text
 
 
-def write_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write text to path via a temp file and os.replace: nothing half-written is left behind."""
+def replace_atomically(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
+    """`write(tmp)` fills a temporary file beside `path`, which then replaces it (os.replace): nothing
+    half-written is left behind, and a failed write leaves no temporary file either."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    os.close(fd)
+    tmp = Path(name)
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
     return path
+
+
+def write_atomic(path: str | os.PathLike, text: str) -> Path:
+    """Write text to path via a temp file and os.replace: nothing half-written is left behind."""
+    return replace_atomically(path, lambda tmp: tmp.write_text(text))
 
 
 def save_spec(spec: RuleBaseSpec, path: str | os.PathLike) -> Path:

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from fuzzy.engine import RuleBase
+from fuzzy.io import replace_atomically
 from fuzzy.membership import evaluate
 
 
@@ -21,10 +22,7 @@ def _plt():
 
 
 def _save(fig, path: Path) -> Path:
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    os.replace(tmp, path)
-    return path
+    return replace_atomically(path, lambda tmp: fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png"))
 
 
 def plot_sets(rb: RuleBase, out_dir: str | os.PathLike) -> list[Path]:
