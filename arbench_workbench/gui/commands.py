@@ -76,17 +76,23 @@ class _Command:
         if doc is None:
             return
         picks = selection.current_picks()
+        done, created = self.as_undo_step(doc, lambda: self.run(doc, picks))
+        if done and created is not None:
+            self.after(created)
+
+    def as_undo_step(self, doc, work):
+        """work() as one undo transaction, then a recompute; on an error the transaction is undone and the
+        error shown. Returns (done, what work returned)."""
         doc.openTransaction(self.menu_text)
         try:
-            created = self.run(doc, picks)
+            result = work()
         except Exception as exc:
             doc.abortTransaction()
             report_error(self.menu_text, exc)
-            return
+            return False, None
         doc.recompute()
         doc.commitTransaction()
-        if created is not None:
-            self.after(created)
+        return True, result
 
     def run(self, doc, picks):
         """Do the command's work; return the created object (or None)."""
@@ -331,16 +337,8 @@ class SuggestTasksCommand(_Command):
         chosen = SuggestionsDialog(suggestions).ask()
         if not chosen:
             return
-        doc.openTransaction(self.menu_text)
-        try:
-            for s in chosen:
-                _core().make_task("insert", s.moving_part, s.moving_subname, s.fixed_part, s.fixed_subname)
-        except Exception as exc:
-            doc.abortTransaction()
-            report_error(self.menu_text, exc)
-            return
-        doc.recompute()
-        doc.commitTransaction()
+        self.as_undo_step(doc, lambda: [_core().make_task("insert", s.moving_part, s.moving_subname, s.fixed_part,
+                                                          s.fixed_subname) for s in chosen])
 
 
 ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,
