@@ -116,15 +116,16 @@ def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns,
     return rest, _stats(contact), res.t
 
 
-def _realtime_factor(cell, seconds: float = RTF_SECONDS, compiled_contact: bool | None = None) -> tuple[float, float, str]:
-    """Simulated seconds per wall second, and per CPU second of this thread (immune to other load)."""
+def _realtime_factor(cell, seconds: float = RTF_SECONDS, compiled_contact: bool | None = None) -> tuple[float, float, str, bool]:
+    """Simulated seconds per wall second, and per CPU second of this thread (immune to other load); the first
+    event, and whether the C kernel stepped the contact pairs."""
     cs, spec = _at_the_bore(cell, "daqp", compiled_contact)
     compiled = cs.runner.compile(spec)
     gc.collect()  # start from a clean heap: the cyclic garbage of earlier runs would otherwise be collected in this one
     t0, c0 = time.perf_counter(), time.thread_time()
     res = compiled.run(stop_on_event=False, duration=seconds)
     wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
-    return seconds / wall, seconds / cpu, res.event
+    return seconds / wall, seconds / cpu, res.event, bool(cs.contact.compiled_pairs)
 
 
 def _solvers(cell, n: int = 3000) -> dict[str, float]:
@@ -168,19 +169,14 @@ def _solvers(cell, n: int = 3000) -> dict[str, float]:
     return out
 
 
-def cell_uses_kernel(cell) -> bool:
-    """Whether the default contact model of this cell steps its pairs through the C kernel."""
-    return bool(make_cell_sim(cell).contact.compiled_pairs)
-
-
 def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("control: building the compressor cell")
     cell = compressor_cell()
     log(f"control: a {RTF_SECONDS:g} s cylinder_insert at 1 kHz")
-    rtf, rtf_cpu, event = _realtime_factor(cell, RTF_SECONDS)
+    rtf, rtf_cpu, event, kernel = _realtime_factor(cell, RTF_SECONDS)
     log(f"control:   {rtf:.1f}x real time by the wall clock, {rtf_cpu:.1f}x by CPU time (first event: {event})")
     log(f"control: the same {RTF_SECONDS:g} s with the pure-Python contact model (the previous approach, the baseline)")
-    rtf_py, rtf_py_cpu, event_py = _realtime_factor(cell, RTF_SECONDS, compiled_contact=False)
+    rtf_py, rtf_py_cpu, event_py, _ = _realtime_factor(cell, RTF_SECONDS, compiled_contact=False)
     log(f"control:   {rtf_py:.1f}x by the wall clock, {rtf_py_cpu:.1f}x by CPU time (first event: {event_py})")
     log(f"control: {STEPS} cylinder_insert steps with DAQP (condensed QP)")
     ours, _, _ = _measure(cell, "daqp", STEPS)
@@ -209,7 +205,7 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
         "baseline_step_cpu_us": base_cpu,
         "realtime_factor_cpu": round(rtf_cpu, 2),
         "realtime_factor_python_contact": round(rtf_py, 2),
-        "contact_kernel": "compiled" if cell_uses_kernel(cell) else "pure Python",
+        "contact_kernel": "compiled" if kernel else "pure Python",
         "contact_query_us": ours_contact,
         "step_without_contact_us": rest,
         "qp_solve_us": solvers,
