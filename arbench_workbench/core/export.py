@@ -23,7 +23,7 @@ from arbench_workbench.core import geometry
 from arbench_workbench.core.errors import AnnotationError
 from arbench_workbench.core.validation import exported_parts, tasks_of, validate
 
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"
 EXPORTER = "arbench_workbench 0.1.0"
 MM = 1e-3  # m per mm
 DEFAULT_LINEAR_DEFLECTION = 0.01  # mm, when the assembly has no clearance to derive it from
@@ -160,15 +160,15 @@ def _task_parameters(task) -> dict:
     if task.TaskType == "insert":
         return {"type": "insert", "peg_diameter": _num(task.PegDiameter * MM), "hole_diameter": _num(task.HoleDiameter * MM),
                 "clearance": _num(_num(task.HoleDiameter * MM) - _num(task.PegDiameter * MM)),
-                "insertion_length": _num(task.InsertionLength * MM), "peg_chamfer": _num(task.PegChamfer * MM),
-                "hole_chamfer": _num(task.HoleChamfer * MM)}
+                "insertion_length": _num(task.InsertionLength * MM), "travel": _num(task.Travel * MM),
+                "peg_chamfer": _num(task.PegChamfer * MM), "hole_chamfer": _num(task.HoleChamfer * MM)}
     if task.TaskType == "place":
         out = {"type": "place", "seat_normal": _unitvec(task.SeatNormal), "contact_area": _num(task.ContactArea * MM * MM)}
         if task.LateralClearance >= 0:
             out["lateral_clearance"] = _num(task.LateralClearance * MM)
         return out
     return {"type": "screw", "nominal_diameter": _num(task.NominalDiameter * MM), "pitch": _num(task.Pitch * MM),
-            "engagement_length": _num(task.EngagementLength * MM)}
+            "engagement_length": _num(task.EngagementLength * MM), "travel": _num(task.Travel * MM)}
 
 
 def smallest_clearance(doc) -> Optional[float]:
@@ -252,6 +252,7 @@ def build_package(doc, name: Optional[str] = None) -> tuple:
         entry = {"name": fr.object_name(t), "type": t.TaskType, "moving_part": fr.object_name(t.MovingFrame.Part),
                  "fixed_part": fr.object_name(t.FixedFrame.Part), "moving_frame": fr.object_name(t.MovingFrame),
                  "fixed_frame": fr.object_name(t.FixedFrame), "task_frame": fr.object_name(t.TaskFrame),
+                 "hole_on": t.HoleOn or "fixed",
                  "assembly_direction": _unitvec(t.AssemblyDirection), "parameters": _task_parameters(t)}
         if t.GraspFrame is not None:
             entry["grasp_frame"] = fr.object_name(t.GraspFrame)

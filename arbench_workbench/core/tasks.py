@@ -30,7 +30,8 @@ PARAMETER_PROPERTIES = {
     "PegDiameter": ("Insert", "peg diameter, mm"),
     "HoleDiameter": ("Insert", "hole diameter, mm"),
     "Clearance": ("Insert", "diametral clearance, hole minus peg, mm"),
-    "InsertionLength": ("Insert", "axial overlap of peg and hole when assembled, mm"),
+    "InsertionLength": ("Insert", "the engagement: axial overlap of peg and hole when assembled, mm"),
+    "Travel": ("Task", "how far the leading end travels from the mouth (or the peg's tip) to its place, mm"),
     "PegChamfer": ("Insert", "axial length of the chamfer at the peg's tip, mm"),
     "HoleChamfer": ("Insert", "axial length of the chamfer at the hole's mouth, mm"),
     "ContactArea": ("Place", "contact area of the seat, mm^2"),
@@ -98,6 +99,25 @@ def _check_coaxial(a: Side, b: Side, angular_tolerance: float, distance_toleranc
                               .format(a.label, b.label, offset, distance_tolerance))
 
 
+def _peg_and_hole(moving: Side, fixed: Side, task: str, peg_what: str, hole_what: str) -> tuple:
+    """(peg side, hole side, hole_on): a pulley slid onto a shaft or a nut onto a bolt carries the hole."""
+    _require(moving, ("cylinder",), None, peg_what, task)
+    _require(fixed, ("cylinder",), None, hole_what, task)
+    if moving.prim.hole and not fixed.prim.hole:
+        return fixed, moving, "moving"
+    _require(moving, ("cylinder",), False, peg_what, task)
+    _require(fixed, ("cylinder",), True, hole_what, task)
+    return moving, fixed, "fixed"
+
+
+def _travel(peg: Side, hole: Side, peg_direction: Vector) -> float:
+    """How far the peg's leading end (with its chamfer) lies past the hole's mouth when assembled: the relative
+    travel, longer than the overlap when the peg passes through."""
+    p_lo, p_hi = peg.interval_along(hole.origin, peg_direction, extend_chamfers=True)
+    h_lo, h_hi = hole.interval_along(hole.origin, peg_direction)
+    return p_hi - h_lo
+
+
 def _check_parts(moving_part, fixed_part) -> None:
     if moving_part is None or fixed_part is None:
         raise AnnotationError("a task needs a moving part and a fixed part")
@@ -137,25 +157,25 @@ def _leading_end(side: Side, direction: Vector) -> str:
 
 def insert_parameters(moving: Side, fixed: Side, *, angular_tolerance: float = ANGULAR_TOLERANCE,
                       distance_tolerance: float = DISTANCE_TOLERANCE) -> dict:
-    _require(moving, ("cylinder",), False, "a cylindrical peg face", "Insert")
-    _require(fixed, ("cylinder",), True, "a cylindrical hole face", "Insert")
-    _check_coaxial(moving, fixed, angular_tolerance, distance_tolerance)
-    d, D = 2 * moving.prim.radius, 2 * fixed.prim.radius
+    peg, hole, hole_on = _peg_and_hole(moving, fixed, "Insert", "a cylindrical peg face", "a cylindrical hole face")
+    _check_coaxial(peg, hole, angular_tolerance, distance_tolerance)
+    d, D = 2 * peg.prim.radius, 2 * hole.prim.radius
     if d > D:
         raise AnnotationError("the peg {} (diameter {:.4f} mm) is larger than the hole {} (diameter {:.4f} mm)"
-                              .format(moving.label, d, fixed.label, D))
-    direction = _direction(moving, fixed)
-    overlap = _axial_overlap(moving, fixed, direction)
+                              .format(peg.label, d, hole.label, D))
+    direction = _direction(peg, hole)
+    overlap = _axial_overlap(peg, hole, direction)
     if overlap <= 1e-6:
         raise AnnotationError("the peg {} and the hole {} do not overlap along their axis in the assembled pose"
-                              .format(moving.label, fixed.label))
-    peg_end = _leading_end(moving, direction)
-    hole_end = _leading_end(fixed, -direction)
+                              .format(peg.label, hole.label))
+    peg_end = _leading_end(peg, direction)
+    hole_end = _leading_end(hole, -direction)
     return {
         "PegDiameter": d, "HoleDiameter": D, "Clearance": D - d, "InsertionLength": overlap,
-        "PegChamfer": moving.prim.end_chamfers.get(peg_end, 0.0),
-        "HoleChamfer": fixed.prim.end_chamfers.get(hole_end, 0.0),
-        "AssemblyDirection": direction,
+        "Travel": _travel(peg, hole, direction), "HoleOn": hole_on,
+        "PegChamfer": peg.prim.end_chamfers.get(peg_end, 0.0),
+        "HoleChamfer": hole.prim.end_chamfers.get(hole_end, 0.0),
+        "AssemblyDirection": direction if hole_on == "fixed" else -direction,
     }
 
 
@@ -229,26 +249,27 @@ def guide_clearance(moving_part, axis: Vector, parts: list, angular_tolerance: f
 
 def screw_parameters(moving: Side, fixed: Side, pitch: Optional[float], *,
                      angular_tolerance: float = ANGULAR_TOLERANCE, distance_tolerance: float = DISTANCE_TOLERANCE) -> dict:
-    _require(moving, ("cylinder",), False, "a cylindrical screw shank face", "Screw")
-    _require(fixed, ("cylinder",), True, "a cylindrical threaded hole face", "Screw")
-    _check_coaxial(moving, fixed, angular_tolerance, distance_tolerance)
-    d, D = 2 * moving.prim.radius, 2 * fixed.prim.radius
+    shank, thread, hole_on = _peg_and_hole(moving, fixed, "Screw", "a cylindrical screw shank face",
+                                           "a cylindrical threaded hole face")
+    _check_coaxial(shank, thread, angular_tolerance, distance_tolerance)
+    d, D = 2 * shank.prim.radius, 2 * thread.prim.radius
     if D > d * SCREW_HOLE_SLACK:
         raise AnnotationError("the hole {} (diameter {:.3f} mm) is a clearance hole for the shank {} (diameter "
-                              "{:.3f} mm), not a threaded hole".format(fixed.label, D, moving.label, d))
+                              "{:.3f} mm), not a threaded hole".format(thread.label, D, shank.label, d))
     nominal = max(d, D)  # a threaded hole is modelled at its nominal size, or at its minor diameter
     if pitch is None or pitch <= 0:
         pitch = ISO_COARSE_PITCH.get(round(nominal, 1))
         if pitch is None:
             raise AnnotationError("set the Pitch of the screw {} (diameter {:.3f} mm is no ISO coarse size)"
-                                  .format(moving.label, nominal))
-    direction = _direction(moving, fixed)
-    engagement = _axial_overlap(moving, fixed, direction)
+                                  .format(shank.label, nominal))
+    direction = _direction(shank, thread)
+    engagement = _axial_overlap(shank, thread, direction)
     if engagement <= 1e-6:
         raise AnnotationError("the screw {} does not reach into the threaded hole {} in the assembled pose"
-                              .format(moving.label, fixed.label))
+                              .format(shank.label, thread.label))
     return {"NominalDiameter": nominal, "Pitch": float(pitch), "EngagementLength": engagement,
-            "AssemblyDirection": direction}
+            "Travel": _travel(shank, thread, direction), "HoleOn": hole_on,
+            "AssemblyDirection": direction if hole_on == "fixed" else -direction}
 
 
 def compute(kind: str, moving_part, moving_subname: str, fixed_part, fixed_subname: str, *, pitch=None,
@@ -305,6 +326,8 @@ def update_task(obj) -> Optional[str]:
     except AnnotationError as exc:
         obj.Problem = str(exc)
         return obj.Problem
+    _add_computed_properties(obj)  # a task saved before they existed gets them here
+    obj.HoleOn = values.pop("HoleOn", "fixed")
     for key, value in values.items():
         if key == "Pitch" and obj.Pitch > 0:
             continue
@@ -335,8 +358,14 @@ def _add_task_properties(obj, kind: str) -> None:
         read_only=True)
     add(obj, "App::PropertyVector", "SeatNormal", "Place", "outward normal of the seat face, global", read_only=True)
     add(obj, "App::PropertyString", "Problem", "Task", "why the task's faces no longer fit it", "", read_only=True)
+    _add_computed_properties(obj)
+
+
+def _add_computed_properties(obj) -> None:
+    fr._add(obj, "App::PropertyString", "HoleOn", "Task", "which part carries the hole or the internal thread: "
+            "fixed or moving (a pulley onto a shaft, a nut onto a bolt)", read_only=True)
     for name, (group, doc) in PARAMETER_PROPERTIES.items():
-        add(obj, "App::PropertyFloat", name, group, doc, 0.0, read_only=True)
+        fr._add(obj, "App::PropertyFloat", name, group, doc, read_only=True)
 
 
 def _reuse_or_make_frame(part, subname: str):

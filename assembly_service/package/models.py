@@ -12,7 +12,9 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-SCHEMA_VERSION = "1.0"
+from assembly_service.package.migration import migrate
+
+SCHEMA_VERSION = "1.1"
 ASSEMBLY_FRAME = "assembly"
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -163,12 +165,19 @@ class Frame(Model):
         return self
 
 
+TRAVEL_DOC = ("how far the leading end travels relative to the mate, from the mouth of the hole (or the tip of "
+              "the peg, when the hole moves) to its assembled place, m; longer than the engagement for a "
+              "through-insertion; absent: equal to the engagement (a blind hole)")
+
+
 class InsertParameters(Model):
     type: Literal["insert"] = "insert"
     peg_diameter: float = Field(gt=0, description="m")
     hole_diameter: float = Field(gt=0, description="m")
     clearance: float = Field(ge=0, description="diametral clearance, hole minus peg, m")
-    insertion_length: float = Field(gt=0, description="axial overlap of peg and hole when assembled, m")
+    insertion_length: float = Field(gt=0, description="the engagement: axial overlap of peg and hole when "
+                                    "assembled, m")
+    travel: float | None = Field(default=None, gt=0, description=TRAVEL_DOC)
     peg_chamfer: float = Field(default=0.0, ge=0, description="m")
     hole_chamfer: float = Field(default=0.0, ge=0, description="m")
 
@@ -192,7 +201,8 @@ class ScrewParameters(Model):
     type: Literal["screw"] = "screw"
     nominal_diameter: float = Field(gt=0, description="m")
     pitch: float = Field(gt=0, description="m per turn")
-    engagement_length: float = Field(gt=0, description="m")
+    engagement_length: float = Field(gt=0, description="axial overlap of the threads when assembled, m")
+    travel: float | None = Field(default=None, gt=0, description=TRAVEL_DOC)
 
 
 TaskParameters = Annotated[InsertParameters | PlaceParameters | ScrewParameters, Field(discriminator="type")]
@@ -203,9 +213,15 @@ class Task(Model):
     type: Literal["insert", "place", "screw"]
     moving_part: Name
     fixed_part: Name
-    moving_frame: Name = Field(description="feature frame on the moving part's face (peg, shank, place face)")
-    fixed_frame: Name = Field(description="feature frame on the fixed part's face (hole, thread, seat)")
-    task_frame: Name = Field(description="instantaneous task frame for force control, on the moving part")
+    hole_on: Literal["fixed", "moving"] = Field(
+        default="fixed", description="which part carries the hole (insert) or the internal thread (screw); "
+        "'moving' for a pulley slid onto a shaft or a nut screwed onto a bolt; always 'fixed' for place")
+    moving_frame: Name = Field(description="feature frame on the moving part's mating face: its peg or shank, or "
+                               "its hole or internal thread when hole_on is 'moving', or its place face")
+    fixed_frame: Name = Field(description="feature frame on the fixed part's mating face: its hole or thread, or "
+                              "its peg or bolt when hole_on is 'moving', or its seat")
+    task_frame: Name = Field(description="instantaneous task frame for force control, on the moving part's mating "
+                             "face (the hole's when hole_on is 'moving')")
     grasp_frame: Name | None = Field(default=None, description="where the gripper takes the moving part")
     assembly_direction: Vec3 = Field(description="unit direction the moving part travels to assemble, assembly frame")
     parameters: TaskParameters
@@ -216,6 +232,8 @@ class Task(Model):
             raise ValueError(f"task '{self.name}': moving_part and fixed_part are the same part")
         if self.parameters.type != self.type:
             raise ValueError(f"task '{self.name}': parameters are for '{self.parameters.type}', not '{self.type}'")
+        if self.type == "place" and self.hole_on != "fixed":
+            raise ValueError(f"task '{self.name}': a place task has no hole; hole_on must be 'fixed'")
         n = math.sqrt(sum(c * c for c in self.assembly_direction))
         if abs(n - 1.0) > 1e-6:
             raise ValueError(f"task '{self.name}': assembly_direction must be a unit vector")
@@ -231,7 +249,7 @@ class Precedence(Model):
 class AssemblyPackage(Model):
     """`assembly.json`: the whole annotated assembly."""
 
-    schema_version: Literal["1.0"] = SCHEMA_VERSION
+    schema_version: Literal["1.1"] = SCHEMA_VERSION
     name: Name
     units: Units = Units()
     assembly_frame: Literal["assembly"] = ASSEMBLY_FRAME
@@ -241,6 +259,12 @@ class AssemblyPackage(Model):
     frames: list[Frame] = []
     tasks: list[Task] = []
     precedence: list[Precedence] = Field(default=[], description="user-given task precedences")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _migrate(cls, data: object) -> object:
+        """Older documents are brought up to this version first (see `package.migration`)."""
+        return migrate(data) if isinstance(data, dict) else data
 
     @model_validator(mode="after")
     def _references(self) -> "AssemblyPackage":

@@ -160,7 +160,7 @@ def test_zip_export_is_deterministic_and_matches_the_folder(fc, tmp_path):
     assert content["tessellation"]["smallest_clearance"] == pytest.approx(2e-5)
     screw = next(t for t in content["tasks"] if t["type"] == "screw")
     assert screw["parameters"] == {"type": "screw", "nominal_diameter": 0.008, "pitch": 0.00125,
-                                   "engagement_length": 0.016}
+                                   "engagement_length": 0.016, "travel": 0.016}
 
 
 def test_export_of_a_small_document_in_si_units(fc, doc, tmp_path):

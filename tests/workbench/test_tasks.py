@@ -109,7 +109,7 @@ def test_bad_selections_are_refused_with_their_reasons(fc, board):
     cases = [
         (("insert", peg, peg_face, peg, peg_face), "belong to the same part 'peg'"),
         (("insert", fat, _cyl(fc, fat, 5.2), plate, hole), r"larger than the hole 'plate'.Face\d+ \(diameter 10.1000 mm\)"),
-        (("insert", plate, hole, peg, peg_face), "is a hole, not a cylindrical peg face"),
+        (("insert", peg, peg_face, fat, _cyl(fc, fat, 5.2)), "is a peg, not a cylindrical hole face"),
         (("insert", peg, _plane(fc, peg, 30), plate, hole), "is a plane; an Insert task needs a cylindrical peg face"),
         (("place", lid, _plane(fc, lid, 0), plate, hole), "is a cylinder; a Place task needs a planar seat face"),
         (("screw", peg, peg_face, plate, _cyl(fc, plate, 5.0, 30.0)), "not coaxial: they are 30.0000 mm apart"),
