@@ -27,8 +27,17 @@ from ..conftest import strict
 from .conftest import AWAY
 
 RTOL = 1e-9
+STRICT = strict()  # read once, before any test's monkeypatch removes ARBENCH_STRICT
 
-needs_kernel = pytest.mark.skipif(compiled.module() is None and not strict(),
+
+def skip_without_kernel() -> None:
+    """Skip a test that needs the built kernel, or fail it under ARBENCH_STRICT (where it must be built)."""
+    if compiled.module() is None:
+        if STRICT:
+            pytest.fail(f"ARBENCH_STRICT is set but {compiled.unavailable_reason()}", pytrace=False)
+        pytest.skip(str(compiled.unavailable_reason()))
+
+needs_kernel = pytest.mark.skipif(compiled.module() is None and not STRICT,
                                   reason=f"compiled kernel unavailable: {compiled.unavailable_reason()}")
 
 
@@ -329,8 +338,7 @@ def fresh_lookup(monkeypatch):
 
 
 def test_a_stale_kernel_warns_once_and_falls_back(package, fresh_lookup):
-    if compiled.module() is None:
-        pytest.skip("no compiled kernel to make stale")
+    skip_without_kernel()
     compiled.forget()
     fresh_lookup.setattr(compiled, "source_sha256", lambda: "0" * 64)  # as if the .c had been edited since
     world, inserts = package
@@ -370,10 +378,7 @@ def test_a_missing_kernel_is_reported_with_the_build_command(package, fresh_look
 # --- input checks -----------------------------------------------------------------------------------------
 @pytest.fixture
 def kernel(package):
-    if compiled.module() is None:
-        if strict():
-            pytest.fail(f"the compiled kernel is required under ARBENCH_STRICT: {compiled.unavailable_reason()}")
-        pytest.skip(str(compiled.unavailable_reason()))
+    skip_without_kernel()
     world, inserts = package
     pair = tb.package_pair(inserts["big_rotor"])
     pair.bind(world)
@@ -447,10 +452,7 @@ def test_the_compressor_cell_steps_its_pairs_through_the_kernel():
     """Under ARBENCH_STRICT (CI) the kernel must be built and in use: a missing build step fails here."""
     from skills.sim.cell import compressor_cell, make_cell_sim
 
-    if compiled.module() is None:
-        if strict():
-            pytest.fail(f"ARBENCH_STRICT is set but {compiled.unavailable_reason()}")
-        pytest.skip(str(compiled.unavailable_reason()))
+    skip_without_kernel()
     cs = make_cell_sim(compressor_cell())
     model = cs.contact
     assert model.compiled

@@ -1,7 +1,7 @@
 """`arbench bench control` runs its real paths and prints the keys other tools read (timings are not judged)."""
-import os
-
 from skills import bench
+
+from ..conftest import strict
 
 DOCUMENTED = ("cylinder_insert_step_us", "baseline_step_us")
 
@@ -17,5 +17,5 @@ def test_control_bench_returns_the_documented_keys(monkeypatch):
     assert out["contact_query_us"]["median"] > 0
     assert set(out["qp_solve_us"]) >= {"daqp", "casadi_conic_qpoases"}
     assert any("pure-Python contact" in line for line in lines)
-    if os.environ.get("ARBENCH_STRICT") == "1":  # CI: the figures must come from the compiled contact kernel
+    if strict():  # CI: the figures must come from the compiled contact kernel
         assert out["contact_kernel"] == "compiled"

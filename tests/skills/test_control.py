@@ -186,3 +186,31 @@ def test_box_only_qp_matches_daqp_inside_and_at_the_bounds(robot):
         assert np.allclose(qd, ref[:7], atol=1e-9)
         at_bound = np.isclose(qd, clik.lo) | np.isclose(qd, clik.hi)
         assert at_bound.any() == binds
+
+
+def test_box_only_shortcut_respects_a_joint_limit_band_it_moves_into(robot):
+    """A gentle spin (well inside v_max) into joint 7's limit band: there the band's bound, not ±v_max, is what
+    the Cholesky shortcut must check its q̇ against; DAQP then stops the joint at the band's bound."""
+    import daqp
+
+    q = Q0.copy()
+    q[6] = robot.q_max[6] - 0.3
+    tcp = MovedFrame(robot, robot.tcp)
+    spin = Constraint("spin", Kind.VELOCITY_EQUALITY, 1, 7)
+    spin.target[:] = 0.5  # rad/s: a fifth of joint 7's v_max, so only the band can bind
+    clik = Clik(robot, [Task(spin, FrameTwist(tcp, [5]))], [tcp])
+    assert clik.qp._box_only
+    in_band = 0
+    for _ in range(1500):
+        clik.update_kinematics(q)
+        qd = clik.step(q).copy()
+        hi = clik.hi[6]
+        assert qd[6] <= hi + 1e-9, f"q̇7 = {qd[6]} beyond the bound {hi} at q7 = {q[6]}"
+        if hi < 0.45:  # the band decides: the shortcut's minimum (~0.5 rad/s) lies outside it
+            in_band += 1
+            H, f = clik.qp.dense()
+            ref, _, flag, _ = daqp.solve(H, f, clik.qp.A, clik.qp.bu, clik.qp.bl, clik.qp.sense)
+            assert flag == 1 and np.allclose(qd, ref[:7], atol=1e-9)
+        q += qd * 1e-3
+    assert in_band > 100
+    assert robot.q_max[6] - 0.03 < q[6] < robot.q_max[6]
