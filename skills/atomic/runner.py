@@ -13,6 +13,7 @@ from typing import Callable, Literal
 import numpy as np
 import pinocchio as pin
 
+from skills.atomic.belief import Belief
 from skills.atomic.exceptions import SkillError
 from skills.atomic.spec import AtomicSkillSpec, ConstraintSpec, FrameRef, MonitorSpec
 from skills.control import (Clik, Constraint, FrameAxis, FrameOrientation, FramePosition, FrameTwist, Kind,
@@ -20,6 +21,7 @@ from skills.control import (Clik, Constraint, FrameAxis, FrameOrientation, Frame
 from skills.robot import urdf as U
 from skills.robot.model import RobotModel
 from skills.sim.simulator import Simulator
+from skills.world import WorldModel
 
 ROBOT_FRAMES = {U.TCP_FRAME: "tcp", U.FLANGE_FRAME: "flange", U.FT_SENSOR_FRAME: "ft_sensor"}
 LOG_COLUMNS = (["t"] + [f"q{i}" for i in range(1, 8)] + ["fx", "fy", "fz", "tx", "ty", "tz"]
@@ -92,33 +94,73 @@ class SkillRunner:
     0.1 mm); the kinematics the simulator computed at the new q are reused, not recomputed."""
 
     def __init__(self, sim: Simulator, robot: RobotModel, solver: Literal["qp", "nullspace"] = "qp",
-                 qp_backend: str = "daqp") -> None:
+                 qp_backend: str = "daqp", *, world: WorldModel) -> None:
+        """`world` is the robot's belief (CAD poses, the cell); the simulator holds the truth, and the runner
+        reads it only through sensors: encoders (`sim.q`), the F/T sensor (`sim.ft`), the gripper and the camera."""
         self.sim = sim
         if robot.model != sim.robot.model:
             raise SkillError("the controller and the simulator must use the same robot model")
         self.robot = sim.robot
         self.solver = solver
         self.qp_backend = qp_backend
-        self.T_bw = np.linalg.inv(sim.T_wb)
-        self.grasp_frame: str | None = None  # the grasp the robot believes it executed
+        self.belief = Belief(world)
+        self.T_bw = np.linalg.inv(world.robot_base.matrix())
+
+    @property
+    def world(self) -> WorldModel:
+        return self.belief.world
+
+    @property
+    def grasp_frame(self) -> str | None:
+        """The grasp the robot believes it executed (set before closing to name the intended one)."""
+        return self.belief.grasp_frame
+
+    @grasp_frame.setter
+    def grasp_frame(self, name: str | None) -> None:
+        self.belief.grasp_frame = name
+
+    # -- belief from sensors ---------------------------------------------------------------------
+    def T_world_tcp(self) -> np.ndarray:
+        """The TCP's world pose from the joint encoders and the believed robot base."""
+        self.robot.update(self.sim.q)
+        return np.linalg.inv(self.T_bw) @ self.robot.pose(self.robot.tcp)
+
+    def locate(self, part: str) -> np.ndarray:
+        """Localise `part` with the cell's modelled camera (its own noise): the estimate becomes the belief
+        that goals on the part's frames resolve against. Returns the estimated world pose."""
+        T = self.sim.camera.observe(part)
+        self.belief.locate(part, T)
+        return T
+
+    def _gripper_finished(self, spec: AtomicSkillSpec, result: "SkillResult") -> None:
+        """Update the belief after a gripper skill, from what the gripper reported."""
+        if not result.ok or spec.gripper is None:
+            return
+        T = self.T_world_tcp()
+        if spec.gripper == "open":
+            self.belief.released(T)
+            return
+        found = self.belief.nearest_grasp(T, self.sim.cfg.grasp_position_tolerance)
+        if found is None:
+            raise SkillError("the gripper closed on a part, but no believed grasp frame is near the TCP")
+        intended = self.belief.grasp_frame
+        part, frame = found
+        if intended is not None and intended in {f.name for f in self.world.part(part).frames}:
+            frame = intended
+        self.belief.grasped(part, frame)
 
     # -- frame resolution ------------------------------------------------------------------------
     def _held_offset(self, name: str) -> np.ndarray | None:
         """TCP → frame of the held part, nominal (assuming the grasp frame sits exactly on the TCP)."""
-        held = self.sim.held
+        held = self.belief.held
         if held is None:
             return None
-        part = self.sim.world.part(held)
+        part = self.world.part(held)
         frames = {f.name: f for f in part.frames}
         if name != held and name not in frames:
             return None
-        grasp = self.grasp_frame if self.grasp_frame in frames else next(
-            (f.name for f in part.frames if f.role == "grasp"), None)
-        if grasp is None:
-            raise SkillError(f"held part '{held}' has no grasp frame")
-        T_part_grasp = frames[grasp].pose.matrix() @ frames[grasp].tcp_offset()
         T_part_frame = np.eye(4) if name == held else frames[name].pose.matrix()
-        return np.linalg.inv(T_part_grasp) @ T_part_frame
+        return self.belief.grasp_offset(held, self.belief.grasp_frame) @ T_part_frame
 
     def moved_frame(self, name: str) -> MovedFrame:
         if name in ROBOT_FRAMES:
@@ -126,18 +168,18 @@ class SkillRunner:
         off = self._held_offset(name)
         if off is None:
             raise SkillError(f"moved frame '{name}' is neither a robot frame ({', '.join(ROBOT_FRAMES)}) "
-                             f"nor a frame of the held part ({self.sim.held or 'nothing held'})")
+                             f"nor a frame of the held part ({self.belief.held or 'nothing held'})")
         return MovedFrame(self.robot, self.robot.tcp, off)
 
     def goal_matrix(self, ref: FrameRef, moved: MovedFrame) -> np.ndarray:
-        """A goal frame in the robot base frame, from the world's current part poses."""
+        """A goal frame in the robot base frame, from the believed part poses (never the simulator's)."""
         if ref.frame == "@start":
             return moved.T @ _pose(ref.offset)
         try:
-            part, local = self.sim.world.frame_owner(ref.frame)
+            part, local = self.world.frame_owner(ref.frame)
         except KeyError as exc:
             raise SkillError(f"goal frame '{ref.frame}' is not in the world") from exc
-        return self.T_bw @ self.sim.part_pose[part.name] @ local.matrix() @ _pose(ref.offset)
+        return self.T_bw @ self.belief.part_pose[part.name] @ local.matrix() @ _pose(ref.offset)
 
     # -- compile ---------------------------------------------------------------------------------
     def compile(self, spec: AtomicSkillSpec) -> "CompiledSkill":
@@ -145,6 +187,7 @@ class SkillRunner:
 
     def run(self, spec: AtomicSkillSpec, stop_on_event: bool = True, duration: float | None = None) -> SkillResult:
         return self.compile(spec).run(stop_on_event=stop_on_event, duration=duration)
+
 
 
 class CompiledSkill:
@@ -273,12 +316,12 @@ class CompiledSkill:
         if m.type == "torque_above":
             return lambda: abs(ctx.tz) > thr and armed()
         if m.type == "gripper_done":
-            n0 = len(sim.events)
+            n0 = len(sim.gripper_signals)
             want = "gripper_closed" if self.spec.gripper == "close" else "gripper_opened"
-            return lambda: any(e.kind == want for e in sim.events[n0:]) and sim.gripper.state in ("open", "closed")
+            return lambda: want in sim.gripper_signals[n0:] and sim.gripper.state in ("open", "closed")
         if m.type == "grasp_missed":
-            n0 = len(sim.events)
-            return lambda: any(e.kind == "grasp_missed" for e in sim.events[n0:])
+            n0 = len(sim.gripper_signals)
+            return lambda: "grasp_missed" in sim.gripper_signals[n0:]
         if m.type == "timeout":
             dur = float(m.duration)
             return lambda: ctx.t - t0 >= dur
@@ -426,4 +469,6 @@ class CompiledSkill:
         else:
             t_ev = ctx.t
         rows = n if (first is not None and stop_on_event) else n + 1  # a stopping step logs no command
-        return SkillResult(spec.name, event, outcome, t_ev, n, log[:rows], fell_back)
+        result = SkillResult(spec.name, event, outcome, t_ev, n, log[:rows], fell_back)
+        self.runner._gripper_finished(spec, result)
+        return result

@@ -149,22 +149,25 @@ class CellSim:
 
 
 def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tuple[float, float] = (0.0, 0.0),
-                  sensor_bias=(0.0,) * 6, solver: str = "qp", q0=None, compiled_contact: bool | None = None) -> CellSim:
+                  sensor_bias=(0.0,) * 6, solver: str = "qp", q0=None, compiled_contact: bool | None = None,
+                  scenario=None) -> CellSim:
     """Build the robot, contact model, F/T sensor, simulator and skill runner for a cell.
 
-    `compiled_contact` is ContactModel's `compiled` (None: the C kernel when it is built; False: pure Python)."""
+    The cell's world is the robot's belief; the simulator is built from `scenario`'s truth drawn from it
+    (no scenario: the truth is the belief). `compiled_contact` is ContactModel's `compiled` (None: the C
+    kernel when it is built; False: pure Python)."""
     from skills.atomic.runner import SkillRunner
-    from skills.contact import ContactModel, ContactParams, FTSensor
+    from skills.contact import ContactParams
     from skills.robot import load_robot
-    from skills.sim.simulator import SimConfig, Simulator
+    from skills.scenario import Scenario, sample_truth
+    from skills.sim.truth import build_simulator
 
-    config = config or SimConfig()
     robot = load_robot()
-    params = contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS)
-    contact = ContactModel(cell.world, params, pairs=cell.pairs, compiled=compiled_contact)
-    sensor = FTSensor(bias=sensor_bias, noise_std=sensor_noise, seed=config.seed)
-    sim = Simulator(robot, cell.world, cell.home_q if q0 is None else q0, config, contact=contact, sensor=sensor)
-    return CellSim(cell, robot, contact, sim, SkillRunner(sim, robot, solver=solver))
+    truth = sample_truth(cell.world, scenario or Scenario())
+    sim = build_simulator(robot, truth, cell.home_q if q0 is None else q0, config=config, pairs=cell.pairs,
+                          contact_params=contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS),
+                          sensor_noise=sensor_noise, sensor_bias=sensor_bias, compiled_contact=compiled_contact)
+    return CellSim(cell, robot, sim.contact, sim, SkillRunner(sim, robot, solver=solver, world=cell.world))
 
 
 # --- a screw cell (the compressor has no screw task): a coarse cap screw and a threaded block ------

@@ -15,6 +15,7 @@ import pinocchio as pin
 from pydantic import BaseModel, ConfigDict, Field
 
 from skills.robot.model import LWA, RobotModel
+from skills.sim.camera import Camera, CameraConfig
 from skills.world import WorldModel
 
 
@@ -28,6 +29,10 @@ class SimConfig(BaseModel):
     grasp_position_tolerance: float = Field(0.01, gt=0, description="TCP to grasp-frame distance that still grasps, m")
     grasp_angle_tolerance: float = Field(0.2, gt=0, description="TCP z to grasp-frame z angle that still grasps, rad")
     seed: int = 0
+    camera: CameraConfig = CameraConfig()
+
+
+GRIPPER_SIGNALS = ("gripper_opened", "gripper_closed", "grasp_missed")  # what the gripper itself reports
 
 
 @dataclass
@@ -97,8 +102,9 @@ def _outside_range(q: list[float], limits: list[tuple[float, float]]) -> bool:
 class Simulator:
     def __init__(self, robot: RobotModel, world: WorldModel, q0: np.ndarray, config: SimConfig | None = None,
                  contact: ContactLike | None = None, sensor: SensorLike | None = None,
-                 finger_stroke: float = 0.045) -> None:
+                 finger_stroke: float = 0.045, grasp_slip: dict[str, list[float]] | None = None) -> None:
         self.cfg = config or SimConfig()
+        self.grasp_slip = {k: np.asarray(v, dtype=float) for k, v in (grasp_slip or {}).items()}  # TCP axes, m
         # The controller's RobotModel itself: its kinematics are a pure function of q, and `update` is a no-op
         # at the q it last saw, so the controller's update at sim.q reuses the sim's (one computation a step).
         # Every read here follows an update at self.q in the same call.
@@ -117,6 +123,8 @@ class Simulator:
         self.qd = np.zeros(self.robot.nq)
         self.t = 0.0
         self.events: list[SimEvent] = []
+        self.gripper_signals: list[str] = []  # the gripper's own reports (GRIPPER_SIGNALS), in order
+        self.camera = Camera(lambda part: self.part_pose[part], self.cfg.camera)
         self._delay: deque[np.ndarray] = deque(np.zeros(self.robot.nq) for _ in range(self.cfg.delay_cycles))
         self.wrench_world = np.zeros(6)   # on the held part, about its origin, world axes
         self.wrench_sensor = np.zeros(6)  # true wrench at the sensor origin, sensor axes
@@ -215,10 +223,10 @@ class Simulator:
     def _step_gripper(self, dt: float) -> None:
         done = self.gripper.step(dt)
         if done == "closed":
-            self.events.append(SimEvent(self.t, "gripper_closed"))
+            self._event("gripper_closed")
             self._attach()
         elif done == "opened":
-            self.events.append(SimEvent(self.t, "gripper_opened"))
+            self._event("gripper_opened")
             if self.held is not None:
                 self.events.append(SimEvent(self.t, "released", {"part": self.held}))
                 self.held = None
@@ -245,11 +253,14 @@ class Simulator:
                     if best is None or dist < best[0]:
                         best = (dist, part.name, {"position_error": dist, "angle_error": angle, "frame": fr.name})
         if best is None:
-            self.events.append(SimEvent(self.t, "grasp_missed"))
+            self._event("grasp_missed")
             return
         _, name, detail = best
         self.held = name
         self.T_tcp_held = np.linalg.inv(tcp) @ self.part_pose[name]
+        if name in self.grasp_slip:  # the part settles in the fingers off where it was closed on
+            self.T_tcp_held[:3, 3] += self.grasp_slip[name]
+            self.part_pose[name] = tcp @ self.T_tcp_held
         r = self.robot
         self._held_fid = r.attach_frame("sim_held_part", r.tcp, self.T_tcp_held)
         r.update(self.q)  # attaching may have rebuilt the Pinocchio data
@@ -292,6 +303,11 @@ class Simulator:
             np.dot(self._shift, self._ws_axes, out=ws)
         # rebound, not copied: readers take sim.ft afresh each step
         self.ft = ws.copy() if self.sensor is None else self.sensor.measure(ws)
+
+    def _event(self, kind: str, **detail: Any) -> None:
+        self.events.append(SimEvent(self.t, kind, detail))
+        if kind in GRIPPER_SIGNALS:
+            self.gripper_signals.append(kind)
 
     def violations(self) -> list[SimEvent]:
         return [e for e in self.events if e.kind in ("position_limit", "velocity_limit")]
