@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 WORLD_FRAME = "world"
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"  # 1.1: `mates` (1.0 documents load unchanged, with none)
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Quat = Annotated[list[float], Field(min_length=4, max_length=4, description="unit quaternion [w, x, y, z]")]
@@ -94,12 +94,44 @@ class WorldPart(_Model):
         return self
 
 
+class Mate(_Model):
+    """A mating pair the contact model treats analytically: a peg in a bore, or a screw in a thread.
+
+    `moving_frame` sits on the moving part's axis (a peg's task frame: at the top of its tip chamfer, z along
+    the insertion); `fixed_frame` at the hole's mouth, z out of the hole."""
+
+    name: str = Field(min_length=1)
+    kind: Literal["peg_in_hole", "thread"]
+    moving_part: str
+    moving_frame: str
+    fixed_part: str
+    fixed_frame: str
+    peg_diameter: float | None = Field(default=None, gt=0, description="peg_in_hole, m")
+    hole_diameter: float | None = Field(default=None, gt=0, description="peg_in_hole, m")
+    depth: float | None = Field(default=None, gt=0, description="peg_in_hole: the bore's depth, m")
+    peg_chamfer: float = Field(default=0.0, ge=0, description="m")
+    hole_chamfer: float = Field(default=0.0, ge=0, description="m")
+    nominal_diameter: float | None = Field(default=None, gt=0, description="thread, m")
+    pitch: float | None = Field(default=None, gt=0, description="thread, m per turn")
+    engagement_length: float | None = Field(default=None, gt=0, description="thread, m")
+
+    @model_validator(mode="after")
+    def _fields(self) -> "Mate":
+        need = (("peg_diameter", "hole_diameter", "depth") if self.kind == "peg_in_hole"
+                else ("nominal_diameter", "pitch", "engagement_length"))
+        missing = [f for f in need if getattr(self, f) is None]
+        if missing:
+            raise ValueError(f"mate '{self.name}': a {self.kind} mate needs {', '.join(missing)}")
+        return self
+
+
 class WorldModel(_Model):
-    schema_version: Literal["1.0"] = SCHEMA_VERSION
+    schema_version: Literal["1.0", "1.1"] = SCHEMA_VERSION
     world_frame: Literal["world"] = WORLD_FRAME
     mesh_root: str | None = Field(default=None, description="folder that relative mesh paths resolve against")
     robot_base: FramedPose = Field(description="the robot base frame relative to the world frame")
     parts: list[WorldPart] = []
+    mates: list[Mate] = Field(default=[], description="pairs the contact model treats analytically")
 
     @model_validator(mode="after")
     def _unique_names(self) -> "WorldModel":
@@ -109,7 +141,15 @@ class WorldModel(_Model):
                 if name in seen:
                     raise ValueError(f"frame name '{name}' is not unique in the world")
                 seen.add(name)
+        for m in self.mates:
+            for part, frame in ((m.moving_part, m.moving_frame), (m.fixed_part, m.fixed_frame)):
+                owner = next((p for p in self.parts if p.name == part), None)
+                if owner is None or frame not in {f.name for f in owner.frames}:
+                    raise ValueError(f"mate '{m.name}': no frame '{frame}' on a part '{part}' of the world")
         return self
+
+    def frame_names(self) -> set[str]:
+        return {n for p in self.parts for n in (p.name, *(f.name for f in p.frames))}
 
     def part(self, name: str) -> WorldPart:
         for p in self.parts:

@@ -1,10 +1,11 @@
 # The compressor work cell: a KUKA LBR iiwa 14 R820 with a parallel gripper, and a screwdriver
 # in the tool stand for screw tasks (the compressor needs none; the peg_board's M8 screw does).
 # Poses are {xyz (m), wxyz}, each relative to a named frame. The assembly frame (the fixture)
-# sits in front of the robot; parts are offered upright on feeders beside it.
+# sits in front of the robot; parts are offered upright on feeders beside it, on a shelf 0.25 m up
+# (the layout whose reach and joint ranges the executor's runs are tuned to).
 schema_version: "1.0"
 name: compressor_cell
-assembly_pose: {relative_to: world, xyz: [0.55, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+assembly_pose: {relative_to: world, xyz: [0.45, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
 robot:
   model: kuka_lbr_iiwa_14_r820
   base: {relative_to: world, xyz: [0.0, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
@@ -38,13 +39,13 @@ frames:
 presentations:
   - part: small_rotor
     frame: feeder_small_rotor
-    pose: {relative_to: world, xyz: [0.35, 0.40, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+    pose: {relative_to: world, xyz: [0.39, -0.26, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - part: big_rotor
     frame: feeder_big_rotor
-    pose: {relative_to: world, xyz: [0.55, 0.40, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+    pose: {relative_to: world, xyz: [0.52, -0.26, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - part: lid
     frame: feeder_lid
-    pose: {relative_to: world, xyz: [0.65, -0.45, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
+    pose: {relative_to: world, xyz: [0.45, 0.30, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
   # the peg_board sample's parts, on a tray to the robot's right
   - part: peg_6
     frame: tray_peg_6

@@ -1,4 +1,4 @@
-"""The plan: a sequence, and per task the selected composed skill, why, its parameters and its steps."""
+"""The plan: a sequence, and per task the selected composed skill, why, its parameters, and the bound machine."""
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -10,16 +10,15 @@ from pydantic import Field
 from assembly_service.package.models import AssemblyPackage, InsertParameters, Model
 from assembly_service.planning.cell import CellConfig, default_cell
 from assembly_service.planning.errors import PlanningError
-from assembly_service.planning.parameters import ApplicationParameters, application_parameters, grasp_in_part
+from assembly_service.planning.parameters import ApplicationParameters, application_parameters
 from assembly_service.planning.precedence import PrecedenceGraph
 from assembly_service.planning.process import ProcessParameters, insertion_process_parameters
 from assembly_service.planning.sequence import SequenceChoice, choose_sequence
 from assembly_service.planning.skills import COMPOSED_SKILLS, SkillChoice, SkillSelectionRules, select_skill
-from assembly_service.planning.steps import Step, task_steps, tool_change_steps
+from assembly_service.planning.composed import task_machine, tool_change_machine
+from skills.composed import ComposedSkillSpec
 
-SCHEMA_VERSION = "1.0"
-
-
+SCHEMA_VERSION = "1.1"  # 1.1: composed_skill (the bound machine) in place of 1.0's steps
 
 class PlanEntry(Model):
     index: int
@@ -34,11 +33,14 @@ class PlanEntry(Model):
     selection: SkillChoice
     application_parameters: ApplicationParameters
     process_parameters: ProcessParameters | None = Field(default=None, description="from fuzzy/, for insertions")
-    steps: list[Step]
+    composed_skill: ComposedSkillSpec = Field(description="the library machine with this task's parameters bound: "
+                                              "exactly what the executor runs")
+    tool_change_skill: ComposedSkillSpec | None = Field(default=None, description="run before composed_skill when "
+                                                        "tool_change")
 
 
 class Plan(Model):
-    schema_version: Literal["1.0"] = SCHEMA_VERSION
+    schema_version: Literal["1.1"] = SCHEMA_VERSION
     assembly: str
     cell: CellConfig
     rules: SkillSelectionRules
@@ -51,7 +53,7 @@ class Plan(Model):
 
 def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None, precedence: PrecedenceGraph, *,
               cell: CellConfig | None = None, rules: SkillSelectionRules | None = None) -> Plan:
-    """Sequence the tasks, select and parameterise a composed skill for each, and list its steps.
+    """Sequence the tasks, select a composed skill for each and bind its parameters.
 
     `meshes` is accepted for the API's symmetry and may be None: the geometry has already gone into
     `precedence`; the plan needs only the package's frames and task parameters.
@@ -83,17 +85,16 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
             for o in process.out_of_universe:
                 warnings.append(f"task '{name}': fuzzy input {o.variable} = {o.value:g} mm is outside the universe "
                                 f"[{o.universe[0]:g}, {o.universe[1]:g}]; inferred at {o.used:g}")
-        steps: list[Step] = []
         change = tools[name] != current
-        if change:
-            steps += tool_change_steps(cell, current, tools[name], rules)
-            current = tools[name]
-        steps += task_steps(choice, app, process, cell, rules, grasp_in_part(pkg, app.grasp_frame))
+        changer = tool_change_machine(cell, current, tools[name], rules, name) if change else None
+        current = tools[name]
+        machine = task_machine(choice, app, process, rules, name)
         entries.append(PlanEntry(index=i, task=name, type=task.type, moving_part=task.moving_part,
                                  fixed_part=task.fixed_part, tool=tools[name], tool_change=change, skill=choice.skill,
                                  atomic_skills=_atomic(COMPOSED_SKILLS[choice.skill], choice.symmetric_moves),
                                  selection=choice,
-                                 application_parameters=app, process_parameters=process, steps=steps))
+                                 application_parameters=app, process_parameters=process,
+                                 composed_skill=machine, tool_change_skill=changer))
     return Plan(assembly=pkg.name, cell=cell, rules=rules, sequence=seq.order, sequence_choice=seq,
                 feasible_sequences=precedence.feasible_sequences, entries=entries, warnings=warnings)
 
@@ -104,3 +105,32 @@ def _atomic(skills: tuple[str, ...], symmetric: bool) -> list[str]:
     if symmetric and out and out[0] == "move_cartesian":
         out[0] = "move_cartesian_symmetric"
     return out
+
+
+def load_plan(doc: dict) -> Plan:
+    """A plan document of any version: 1.0 plans (atomic `steps`) are migrated by binding each entry's selected
+    composed skill from its own application and process parameters; their steps are dropped."""
+    if doc.get("schema_version") == "1.0":
+        doc = migrate_1_0(doc)
+    return Plan.model_validate(doc)
+
+
+def migrate_1_0(doc: dict) -> dict:
+    doc = {**doc, "schema_version": SCHEMA_VERSION}
+    cell = CellConfig.model_validate(doc["cell"])
+    rules = SkillSelectionRules.model_validate(doc["rules"])
+    current = cell.initial_tool
+    entries = []
+    for e in doc["entries"]:
+        e = {k: v for k, v in e.items() if k != "steps"}
+        choice = SkillChoice.model_validate(e["selection"])
+        app = ApplicationParameters.model_validate(e["application_parameters"])
+        process = ProcessParameters.model_validate(e["process_parameters"]) if e.get("process_parameters") else None
+        e["composed_skill"] = task_machine(choice, app, process, rules, e["task"]).model_dump(mode="json")
+        e["tool_change_skill"] = (tool_change_machine(cell, current, e["tool"], rules, e["task"]).model_dump(mode="json")
+                                  if e.get("tool_change") else None)
+        current = e["tool"]
+        entries.append(e)
+    doc["entries"] = entries
+    return doc
+

@@ -388,9 +388,11 @@ class CompiledSkill:
 
     # -- loop ------------------------------------------------------------------------------------
     def run(self, stop_on_event: bool = True, duration: float | None = None,
-            step_ns: np.ndarray | None = None, clock=time.perf_counter_ns) -> SkillResult:
+            step_ns: np.ndarray | None = None, clock=time.perf_counter_ns,
+            on_step: Callable[["CompiledSkill"], bool] | None = None) -> SkillResult:
         """Loop until an event (or `duration`); `step_ns`, if given, receives each step's time in ns
-        by `clock` (wall time by default; time.thread_time_ns gives CPU time)."""
+        by `clock` (wall time by default; time.thread_time_ns gives CPU time). `on_step(self)` runs after
+        each simulator step (an executor's records, pause and pace); True from it stops the skill: `aborted`."""
         sim, robot, ctx, spec = self.sim, self.robot, self.ctx, self.spec
         dt = sim.cfg.dt
         T_max = float(spec.max_duration) if duration is None else duration
@@ -462,6 +464,9 @@ class CompiledSkill:
                 px, py, pz = tf.p
                 row[26] = (px - p0x) * ax + (py - p0y) * ay + (pz - p0z) * az
             sim.step(qd)
+            if on_step is not None and on_step(self):
+                first = ("aborted", "failure", ctx.t)
+                break
             if step_ns is not None and n < len(step_ns):
                 step_ns[n] = clock() - t_start
         if first is not None:

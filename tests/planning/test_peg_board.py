@@ -38,9 +38,10 @@ def test_peg_board_plan_selects_by_clearance_and_changes_tool_once(peg_board):
         "screw_m8_in": "grasp_and_screw"}
     screw = by_task["screw_m8_in"]
     assert screw.tool == "screwdriver" and screw.tool_change
-    assert [s.skill for s in screw.steps[:4]] == ["move_cartesian", "detach_tool", "move_cartesian", "attach_tool"]
-    turn = next(s for s in screw.steps if s.skill == "screw_insert")
-    assert turn.parameters["pitch"] == 0.00125 and abs(turn.parameters["turns"] - 0.016 / 0.00125) < 1e-9
+    assert screw.tool_change_skill.name == "tool_change"
+    assert screw.tool_change_skill.parameters["new_tool"] == "screwdriver"
+    turn = screw.composed_skill.arguments("screw")
+    assert turn["pitch"] == 0.00125 and turn["engagement_length"] == 0.016
     assert screw.process_parameters is None
     assert by_task["insert_peg_20"].process_parameters is not None  # fuzzy parameters for every insertion
     assert plan.warnings == []  # the default cell presents every part of both samples

@@ -1,4 +1,4 @@
-"""Plans: sequence cost, skill selection rules, application and fuzzy process parameters, cell steps."""
+"""Plans: sequence cost, skill selection rules, application and fuzzy process parameters, bound machines."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,11 +7,11 @@ import pytest
 from assembly_service.planning import (CellConfig, Plan, PlanningError, SkillSelectionRules, default_cell,
                                        generated_stack, make_plan, precedence_graph)
 from assembly_service.planning.sequence import choose_sequence
+from assembly_service.execution.world import world_model
 from assembly_service.planning.skills import ATOMIC_SKILLS
 from fuzzy import insertion_rulebase
 from tests.planning.builders import rebuild
 
-CELL_STEPS = ("detach_tool", "attach_tool")
 
 
 @pytest.fixture(scope="module")
@@ -49,20 +49,26 @@ def test_compressor_fuzzy_parameters_are_in_the_plan(compressor_plan):
         assert p.dither_amplitude == pytest.approx(direct.outputs["dither_amplitude"])
         assert [f.strength for f in p.firing] == pytest.approx([f.strength for f in direct.firing])
         assert any(f.strength > 0 for f in p.firing) and all(f.text for f in p.firing)
-        insert = next(s for s in e.steps if s.skill == "cylinder_insert")
-        assert insert.parameters["force_setpoint"] == p.insertion_force
-        assert insert.parameters["dither_amplitude"] == p.dither_amplitude
-        assert insert.parameters["insertion_length"] == pytest.approx(0.192)
+        machine = e.composed_skill
+        assert machine.state("insert").skill == "cylinder_insert"
+        insert = machine.arguments("insert")
+        assert insert["insertion_force"] == p.insertion_force
+        assert insert["dither_amplitude"] == p.dither_amplitude
+        assert insert["depth"] == pytest.approx(0.192)
 
 
-def test_compressor_steps_reference_frames_by_name(compressor_plan, compressor):
+def test_compressor_machines_reference_frames_by_name(compressor_plan, compressor):
     pkg, _ = compressor
     cell = default_cell()
     rotor = compressor_plan.entries[0]
-    assert [s.skill for s in rotor.steps] == [
-        "open_gripper", "move_cartesian_symmetric", "move_cartesian_symmetric", "close_gripper",
-        "move_cartesian_symmetric", "move_cartesian_symmetric", "guarded_cartesian", "cylinder_insert",
-        "open_gripper", "move_cartesian"]
+    machine = rotor.composed_skill
+    assert machine.name == "grasp_and_insert" and machine.unbound() == []
+    assert [s.name for s in machine.states] == ["pregrasp", "grasp", "close", "postgrasp", "prehole", "approach",
+                                                "insert", "release", "retract"]
+    assert [s.skill for s in machine.states] == [
+        "move_cartesian", "move_cartesian", "close_gripper", "move_cartesian", "move_cartesian", "guarded_cartesian",
+        "cylinder_insert", "open_gripper", "move_cartesian"]
+    assert machine.parameters["symmetric"] is True
     app = rotor.application_parameters
     assert app.grasp_frame == "small_rotor_grasp" and app.presentation_frame == "feeder_small_rotor"
     assert app.tcp_frame == "gripper_tcp" and app.symmetry_frame == "small_rotor_body"
@@ -80,16 +86,11 @@ def test_compressor_steps_reference_frames_by_name(compressor_plan, compressor):
     assert app.prehole_pose.xyz == pytest.approx([0.0, 0.0, 0.021], abs=1e-9)
     back = np.asarray(app.assembled_pose.xyz) - np.asarray(app.prehole_pose.xyz)
     assert back == pytest.approx(np.asarray(app.direction_in_fixed_frame) * (0.192 + 0.02), abs=1e-9)
-    names = {f.name for f in pkg.frames} | {p.name for p in pkg.parts} | {p.frame for p in cell.presentations}
-    names |= {t.tcp_frame for t in cell.tools} | {cell.robot.flange_frame}
+    assert machine.arguments("pregrasp")["offset"] == app.pregrasp_tcp_pose.model_dump(include={"xyz", "wxyz"})
+    assert machine.arguments("prehole")["goal"] == "housing_small_bore"
+    world = world_model(pkg, cell, None)
     for e in compressor_plan.entries:
-        for s in e.steps:
-            assert s.skill in ATOMIC_SKILLS or s.skill in CELL_STEPS
-            for key in ("frame", "relative_to", "task_frame"):
-                if key in s.parameters:
-                    assert s.parameters[key] in names, (e.task, s.skill, key)
-            if "target" in s.parameters:
-                assert s.parameters["target"]["relative_to"] in names
+        e.composed_skill.check_frames(world.frame_names())  # every frame resolves against the executor's world
 
 
 def test_plan_round_trips_through_json(compressor_plan):
@@ -115,7 +116,10 @@ def test_large_clearance_selects_position_control_and_says_why(compressor):
     assert e.skill == "grasp_and_insert_position"
     assert e.atomic_skills == ["move_cartesian_symmetric", "guarded_cartesian", "move_cartesian"]
     assert e.selection.values["tight"] is False and "position control" in e.selection.reason
-    assert e.steps[7].skill == "move_cartesian" and e.steps[7].purpose == "position-controlled insertion"
+    insert = e.composed_skill.state("insert")
+    assert e.composed_skill.name == "grasp_and_insert_position" and insert.skill == "move_cartesian"
+    assert e.composed_skill.arguments(insert)["offset"] == e.application_parameters.assembled_pose.model_dump(
+        include={"xyz", "wxyz"})
     # The thresholds are configurable: a looser rule sends the same task back to force control.
     rules = SkillSelectionRules(tight_clearance=1e-3)
     plan = make_plan(loose, meshes, precedence_graph(pkg, meshes), rules=rules)
@@ -125,7 +129,7 @@ def test_large_clearance_selects_position_control_and_says_why(compressor):
 def test_symmetric_moves_can_be_switched_off(compressor):
     pkg, meshes = compressor
     plan = make_plan(pkg, meshes, precedence_graph(pkg, meshes), rules=SkillSelectionRules(use_symmetric_moves=False))
-    assert all("move_cartesian_symmetric" not in [s.skill for s in e.steps] for e in plan.entries)
+    assert all(e.composed_skill.parameters["symmetric"] is False for e in plan.entries)
 
 
 def test_fuzzy_input_outside_its_universe_is_reported(compressor):
@@ -149,14 +153,16 @@ def _two_tool_cell() -> CellConfig:
     return CellConfig.model_validate(doc)
 
 
-def test_tool_change_steps_where_the_cell_has_several_tools(compressor):
+def test_tool_change_machine_where_the_cell_has_several_tools(compressor):
     pkg, meshes = compressor
     plan = make_plan(pkg, meshes, precedence_graph(pkg, meshes), cell=_two_tool_cell())
     assert [e.tool for e in plan.entries] == ["parallel_gripper", "parallel_gripper", "lid_gripper"]
     assert [e.tool_change for e in plan.entries] == [False, False, True]
     lid = plan.entries[2]
-    assert [s.skill for s in lid.steps[:4]] == ["move_cartesian", "detach_tool", "move_cartesian", "attach_tool"]
-    assert lid.steps[1].parameters["tool"] == "parallel_gripper" and lid.steps[3].parameters["tool"] == "lid_gripper"
+    change = lid.tool_change_skill
+    assert change is not None and change.name == "tool_change" and plan.entries[0].tool_change_skill is None
+    assert (change.parameters["old_tool"], change.parameters["new_tool"]) == ("parallel_gripper", "lid_gripper")
+    assert change.parameters["new_stand"] == "stand_lid_gripper"
     assert lid.application_parameters.tcp_frame == "lid_gripper_tcp"
     assert plan.sequence_choice.tool_changes == 1
 

@@ -86,7 +86,8 @@ def test_skill_spec_download(client, compressor):
     assert resp.status_code == 200 and resp.headers["content-type"].startswith("application/json")
     assert resp.headers["content-disposition"] == 'attachment; filename="insert_bigrotor.skill.json"'
     spec = resp.json()
-    assert spec["task"] == "insert_bigrotor" and spec["skill"] == "grasp_and_insert" and spec["steps"]
+    assert spec["task"] == "insert_bigrotor" and spec["skill"] == "grasp_and_insert"
+    assert spec["composed_skill"]["name"] == "grasp_and_insert" and spec["composed_skill"]["states"]
     missing = client.get(f"/v1/plans/{plan['id']}/skills/no_such_task")
     assert missing.status_code == 404 and "no_such_task" in missing.json()["detail"]
     assert set(missing.json()["tasks"]) == COMPRESSOR_TASKS
