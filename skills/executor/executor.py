@@ -22,7 +22,7 @@ from skills.composed.spec import ComposedSkillSpec, State
 from skills.executor.control import Control
 from skills.executor.records import RecordStream
 from skills.executor.simulation import CellSim, build_sim
-from skills.world import Pose, WorldModel
+from skills.world import Pose, WorldModel, matrix_to_wxyz
 
 SAMPLE_PERIOD = 0.02  # s of sim time: 50 Hz samples
 
@@ -307,8 +307,7 @@ class Executor:
 
 
 def _pose_json(T: np.ndarray) -> dict:
-    p = Pose.from_matrix(T)
-    return {"xyz": [round(c, 7) for c in p.xyz], "wxyz": [round(c, 7) for c in p.wxyz]}
+    return {"xyz": [round(float(c), 7) for c in T[:3, 3]], "wxyz": [round(c, 7) for c in matrix_to_wxyz(T[:3, :3])]}
 
 
 def state_sequence(records: list[dict]) -> list[tuple]:

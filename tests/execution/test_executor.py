@@ -1,0 +1,79 @@
+"""The executor runs the plan's machines on the simulator: events, samples, scoring, replay, control."""
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from assembly_service.execution.tasks import HOME_Q
+from skills.executor import Control, ControlConflict, Executor, replay, state_sequence
+
+
+@pytest.fixture(scope="module")
+def lid_run(compressor_planned):
+    pkg, plan, world, tasks = compressor_planned
+    lid = [t for t in tasks if t.task == "place_lid"]
+    ex = Executor(world, lid, HOME_Q, seed=3)
+    return world, ex, ex.run()
+
+
+def test_place_lid_runs_its_machine_to_done_and_scores_the_pose(lid_run):
+    world, ex, [outcome] = lid_run
+    assert outcome.status == "succeeded" and outcome.state == "done"
+    events = [(r["state"], r["event"]) for r in ex.stream.snapshot("event") if r["event"] not in (
+        "state_entered", "transition", "log", "gripper")]
+    assert [e for _, e in events][2:-2] == ["reached", "reached", "gripper_closed", "reached", "reached", "contact",
+                                            "gripper_opened", "reached", "machine_ended"]
+    assert outcome.pose_error["position_m"] < 1e-3 and outcome.pose_error["angle_rad"] < 2e-3
+    assert abs(outcome.final_axial_force_n) > 10.0 * 0.5  # the guarded move stopped on contact (|F| > 10 N)
+    lid_z = ex.sim.part_pose["lid"][2, 3]
+    assert lid_z == pytest.approx(world.part("housing").pose.xyz[2] + 0.222, abs=1e-3)  # seated on the housing
+
+
+def test_records_follow_the_interface(lid_run):
+    _, ex, _ = lid_run
+    recs = ex.stream.snapshot()
+    assert [r["seq"] for r in recs] == list(range(len(recs)))
+    assert [r["status"] for r in recs if r["kind"] == "status"] == ["running", "succeeded"]
+    samples = [r for r in recs if r["kind"] == "sample"]
+    dt = [b["t"] - a["t"] for a, b in zip(samples, samples[1:]) if a["state"] == b["state"]]
+    assert min(dt) == pytest.approx(0.02, abs=1e-6)  # 50 Hz of sim time
+    s = samples[len(samples) // 2]
+    assert len(s["q"]) == 7 and len(s["wrench_task"]) == 6 and set(s["parts"]) >= {"lid", "housing"}
+    assert any(r["held"] == "lid" for r in samples)
+
+
+def test_replay_from_the_log_and_seed_reproduces_the_state_sequence(lid_run, compressor_planned):
+    world = compressor_planned[2]
+    _, ex, _ = lid_run
+    original = state_sequence(ex.stream.snapshot())
+    assert len(original) == 8
+    assert replay(ex.stream.snapshot(), world, HOME_Q) == original
+
+
+def test_pause_resume_step_and_abort_during_an_insertion(compressor_planned):
+    _, _, world, tasks = compressor_planned
+    control = Control()
+    ex = Executor(world, tasks[:1], HOME_Q, control=control)
+    seen = []
+
+    def drive():
+        for rec in ex.stream.follow(timeout=60):
+            if rec["kind"] == "event" and rec["event"] == "state_entered" and rec["state"] == "insert" and not seen:
+                seen.append("insert")
+                for _ in range(2):
+                    control.command("pause")
+                    with pytest.raises(ControlConflict):
+                        control.command("pause")
+                    control.command("resume")
+                control.command("abort")
+
+    reader = threading.Thread(target=drive)
+    reader.start()
+    [outcome] = ex.run()
+    reader.join(30)
+    statuses = [r["status"] for r in ex.stream.snapshot("status")]
+    assert seen == ["insert"] and outcome.status == "aborted" and statuses[-1] == "aborted"
+    assert ex.sim.held == "small_rotor" and ex.sim.gripper.state == "closed"  # ended safe: the gripper holds
+    with pytest.raises(ControlConflict):
+        control.command("resume")
