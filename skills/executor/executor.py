@@ -100,7 +100,7 @@ class Aborted(Exception):
 
 class Executor:
     def __init__(self, belief: WorldModel, tasks: list[ExecutionTask], home_q, *, seed: int = 0,
-                 truth: WorldModel | None = None, recover: RecoverFn | None = None, max_attempts: int = 3,
+                 scenario=None, recover: RecoverFn | None = None, max_attempts: int = 3,
                  control: Control | None = None, stream: RecordStream | None = None,
                  cell_sim: CellSim | None = None, context: dict | None = None) -> None:
         self.belief = belief
@@ -117,7 +117,10 @@ class Executor:
             if t.machine.unbound():
                 raise ComposedSkillError(f"task '{t.task}': machine '{t.machine.name}' has unbound parameter(s) "
                                          f"{', '.join(t.machine.unbound())}")
-        self.cs = cell_sim or build_sim(truth or belief, home_q, seed=seed)
+        from skills.scenario import Scenario
+
+        self.scenario = (scenario or Scenario()).model_copy(update={"seed": seed})
+        self.cs = cell_sim or build_sim(belief, home_q, scenario=self.scenario)
         self.sim, self.runner = self.cs.sim, self.cs.runner
         self.outcomes = [TaskOutcome(t.task, t.machine.name, setpoint_n=t.setpoint_n) for t in tasks]
         self.tool: str | None = None
@@ -130,7 +133,8 @@ class Executor:
     # -- the run -----------------------------------------------------------------------------------
     def run(self) -> list[TaskOutcome]:
         self._status("running")
-        self._event("execution_started", seed=self.seed, tasks=[t.to_json() for t in self.tasks], **self.context)
+        self._event("execution_started", seed=self.seed, scenario=self.scenario.model_dump(mode="json"),
+                    sampled=self.cs.truth.sampled, tasks=[t.to_json() for t in self.tasks], **self.context)
         final = "succeeded"
         try:
             for task, outcome in zip(self.tasks, self.outcomes):
@@ -316,12 +320,15 @@ def state_sequence(records: list[dict]) -> list[tuple]:
             if r["kind"] == "event" and r["event"] == "transition"]
 
 
-def replay(records: list[dict], belief: WorldModel, home_q, truth: WorldModel | None = None,
-           recover: RecoverFn | None = None) -> list[tuple]:
-    """Re-run an execution from its log (the machines and seed its first event carries); its state sequence."""
+def replay(records: list[dict], belief: WorldModel, home_q, recover: RecoverFn | None = None) -> list[tuple]:
+    """Re-run an execution from its log (the machines, seed and scenario its first event carries); its state
+    sequence."""
+    from skills.scenario import Scenario
+
     start = next(r for r in records if r["kind"] == "event" and r["event"] == "execution_started")
     tasks = [ExecutionTask.from_json(t) for t in start["values"]["tasks"]]
-    ex = Executor(belief, tasks, home_q, seed=start["values"]["seed"], truth=truth, recover=recover)
+    ex = Executor(belief, tasks, home_q, seed=start["values"]["seed"], recover=recover,
+                  scenario=Scenario.model_validate(start["values"]["scenario"]))
     ex.run()
     return state_sequence(ex.stream.snapshot())
 

@@ -1,4 +1,5 @@
-"""The simulated cell an execution runs on, built from a world model: robot, contact pairs, F/T, simulator, runner.
+"""The simulated cell an execution runs on: the truth drawn from the belief world by a scenario, its contact
+pairs, F/T sensor and simulator, and a runner that gets the belief only.
 
 The contact model's analytic pairs come from the world's `mates` (a peg's task frame sits at the top of its
 tip chamfer, so its tip face is `peg_chamfer` further along z).
@@ -30,25 +31,29 @@ def mate_pair(m: Mate):
 
 @dataclass
 class CellSim:
-    world: WorldModel
+    belief: WorldModel
+    truth: object
     robot: object
-    contact: object
     sim: object
     runner: object
 
 
-def build_sim(truth: WorldModel, home_q, *, seed: int = 0, contact_params=None, sensor_bias=(0.0,) * 6,
+def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
               sensor_noise: tuple[float, float] = (0.0, 0.0)) -> CellSim:
-    """The simulator holds `truth` (the belief when nothing is perturbed)."""
+    """The simulator holds the truth drawn from `belief` by `scenario` (none: the truth is the belief); the
+    runner gets the belief only."""
     from skills.atomic.runner import SkillRunner
-    from skills.contact import ContactModel, ContactParams, FTSensor
+    from skills.contact import ContactParams
     from skills.robot import load_robot
+    from skills.scenario import Scenario, sample_truth
     from skills.sim.cell import CELL_CONTACT_STIFFNESS
-    from skills.sim.simulator import SimConfig, Simulator
+    from skills.sim.simulator import SimConfig
+    from skills.sim.truth import build_simulator
 
+    scenario = scenario or Scenario()
     robot = load_robot()
-    params = contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS)
-    contact = ContactModel(truth, params, pairs=[mate_pair(m) for m in truth.mates])
-    sensor = FTSensor(bias=sensor_bias, noise_std=sensor_noise, seed=seed)
-    sim = Simulator(robot, truth, np.asarray(home_q, dtype=float), SimConfig(seed=seed), contact=contact, sensor=sensor)
-    return CellSim(truth, robot, contact, sim, SkillRunner(sim, robot))
+    truth = sample_truth(belief, scenario)
+    sim = build_simulator(robot, truth, np.asarray(home_q, dtype=float), config=SimConfig(seed=scenario.seed),
+                          contact_params=contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS),
+                          pairs=[mate_pair(m) for m in belief.mates], sensor_noise=sensor_noise)
+    return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief))
