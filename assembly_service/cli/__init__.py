@@ -18,6 +18,7 @@ COMMAND_MODULES = (
     "fuzzy",
     "demo",
     "bench",
+    "campaign",
     "schemas",
 )
 
