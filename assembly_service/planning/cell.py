@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from assembly_service.package.models import FramedPose, Name
 from assembly_service.planning.errors import PlanningError
 
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"  # 1.1 adds the optional `rulebase`; a 1.0 document loads unchanged
 WORLD_FRAME = "world"
 ASSEMBLY_FRAME = "assembly"
 DEFAULT_CELL = Path(__file__).with_name("compressor_cell.yaml")
@@ -57,7 +57,7 @@ class Presentation(_Model):
 class CellConfig(_Model):
     """A work cell: a small configuration document."""
 
-    schema_version: Literal["1.0"] = SCHEMA_VERSION
+    schema_version: Literal["1.0", "1.1"] = SCHEMA_VERSION
     name: Name
     world_frame: Literal["world"] = WORLD_FRAME
     assembly_pose: FramedPose = Field(description="the assembly frame, relative to 'world'")
@@ -68,6 +68,10 @@ class CellConfig(_Model):
     presentations: list[Presentation] = []
     fallback_presentation: Presentation | None = Field(
         default=None, description="where a part without its own presentation is offered (its `part` is ignored)")
+    rulebase: str | None = Field(
+        default=None, min_length=1, description="the insertion rule base: a YAML file, absolute or relative to the "
+                                               "fuzzy/ folder (e.g. insertion_tuned.yaml); none: the hand-written "
+                                               "fuzzy/insertion.yaml")
 
     @model_validator(mode="after")
     def _references(self) -> "CellConfig":

@@ -81,7 +81,7 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
         app = application_parameters(pkg, task, cell, rules, tools[name], presentation.frame)
         process = None
         if isinstance(task.parameters, InsertParameters):
-            process = insertion_process_parameters(task.parameters, name)
+            process = insertion_process_parameters(task.parameters, name, cell.rulebase)
             for o in process.out_of_universe:
                 warnings.append(f"task '{name}': fuzzy input {o.variable} = {o.value:g} mm is outside the universe "
                                 f"[{o.universe[0]:g}, {o.universe[1]:g}]; inferred at {o.used:g}")

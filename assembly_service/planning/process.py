@@ -7,6 +7,7 @@ inference: never silently.
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 from pydantic import Field
 
@@ -46,17 +47,25 @@ def insertion_inputs_mm(params: InsertParameters) -> dict[str, float]:
             "clearance": params.clearance * MM_PER_M}
 
 
-@functools.lru_cache(maxsize=1)
-def _rulebase():
-    from fuzzy import insertion_rulebase  # noqa: PLC0415 (compiled once, on first use)
+@functools.lru_cache(maxsize=4)
+def _rulebase(name: str | None = None):
+    """The hand-written insertion base, or the file a cell names (relative paths: in the fuzzy/ folder)."""
+    import fuzzy  # noqa: PLC0415 (compiled once, on first use)
+    from fuzzy import FuzzyError  # noqa: PLC0415
 
-    return insertion_rulebase()
+    if name is None:
+        return fuzzy.insertion_rulebase()
+    path = Path(name) if Path(name).is_absolute() else Path(fuzzy.__file__).parent / name
+    try:
+        return fuzzy.load_rulebase(path)
+    except (OSError, FuzzyError, ValueError) as exc:
+        raise PlanningError(f"cell rulebase '{name}': {exc}") from None
 
 
-def insertion_process_parameters(params: InsertParameters, task: str) -> ProcessParameters:
+def insertion_process_parameters(params: InsertParameters, task: str, rulebase_file: str | None = None) -> ProcessParameters:
     from fuzzy.errors import OutOfRangeError  # noqa: PLC0415
 
-    rulebase = _rulebase()
+    rulebase = _rulebase(rulebase_file)
     given = insertion_inputs_mm(params)
     used = dict(given)
     outside: list[OutOfUniverse] = []
@@ -75,6 +84,6 @@ def insertion_process_parameters(params: InsertParameters, task: str) -> Process
         raise PlanningError(f"task '{task}': the fuzzy rule base refused the inputs {given}")
     firing = [RuleFiring(index=int(f.index), text=str(f.text), strength=float(f.strength),
                          activation=float(getattr(f, "activation", f.strength))) for f in res.firing]
-    return ProcessParameters(inputs_mm=given, insertion_force=float(res.outputs["insertion_force"]),
+    return ProcessParameters(source=SOURCE if rulebase_file is None else rulebase_file, inputs_mm=given, insertion_force=float(res.outputs["insertion_force"]),
                              dither_amplitude=float(res.outputs["dither_amplitude"]), firing=firing,
                              out_of_universe=outside)
