@@ -7,7 +7,9 @@ dither through the skill runner, the CLIK controller, the simulator and the cont
 
 The perturbations are drawn from the trial's seed: the peg's pose error in the hand (params `hand_error_mm`,
 lateral per axis, and `hand_error_deg`, tilt about the TCP's x and y; the robot does not know it and believes
-the nominal grasp), and from the perturbation ranges μ, the contact stiffness and the F/T bias.
+the nominal grasp: its belief world has the peg where the grasp should put it, the simulator's truth has it
+where it is), and from the perturbation ranges μ, the contact stiffness and the F/T bias (the presentation and
+grasp-slip ranges do not apply: the peg starts in the hand, and its error there is the hand error).
 """
 from __future__ import annotations
 
@@ -66,8 +68,10 @@ def _hand_error(T_part_tcp: np.ndarray, sampled: dict[str, Any]) -> np.ndarray:
     return E
 
 
-def _world(geometry: Geometry, T_world_tcp: np.ndarray, sampled: dict[str, Any]) -> tuple[WorldModel, PegInHole]:
-    """The peg in the hand (with the drawn hand error) and its bore block, coaxial with the nominal grasp."""
+def _worlds(geometry: Geometry, T_world_tcp: np.ndarray,
+            sampled: dict[str, Any]) -> tuple[WorldModel, WorldModel, PegInHole]:
+    """(belief, truth, pair): the peg in the hand where the robot believes it (the nominal grasp) and where it
+    is (with the drawn hand error), and its bore block, coaxial with the nominal grasp."""
     length, diameter = geometry.length_mm / 1000, geometry.diameter_mm / 1000
     c = chamfer(geometry)
     grasp = WorldFrame(name="peg_grasp", role="grasp", pose=Pose(xyz=[0, 0, length + GRIP_STUB], wxyz=IDENTITY),
@@ -77,18 +81,19 @@ def _world(geometry: Geometry, T_world_tcp: np.ndarray, sampled: dict[str, Any])
     T_nominal = T_world_tcp @ np.linalg.inv(T_part_tcp)   # the peg where the robot believes it is
     T_peg = T_world_tcp @ _hand_error(T_part_tcp, sampled) @ np.linalg.inv(T_part_tcp)
     mouth = T_nominal[:3, 3] - [0.0, 0.0, START_GAP]
-    world = WorldModel(
-        mesh_root=".", robot_base=FramedPose(xyz=list(ROBOT_BASE_XYZ), wxyz=IDENTITY, relative_to="world"),
-        parts=[WorldPart(name="peg", mesh="peg.stl", material="steel", frames=[grasp, tip],
-                         pose=FramedPose(**Pose.from_matrix(T_peg).model_dump(), relative_to="world")),
-               WorldPart(name="block", mesh="block.stl", fixed=True, material="aluminium",
-                         pose=FramedPose(xyz=mouth.tolist(), wxyz=IDENTITY, relative_to="world"),
-                         frames=[WorldFrame(name="bore", pose=Pose(xyz=[0, 0, 0], wxyz=IDENTITY))])])
+    at = lambda T: FramedPose(**Pose.from_matrix(T).model_dump(), relative_to="world")  # noqa: E731
+    peg = WorldPart(name="peg", mesh="peg.stl", material="steel", frames=[grasp, tip], pose=at(T_nominal))
+    block = WorldPart(name="block", mesh="block.stl", fixed=True, material="aluminium",
+                      pose=FramedPose(xyz=mouth.tolist(), wxyz=IDENTITY, relative_to="world"),
+                      frames=[WorldFrame(name="bore", pose=Pose(xyz=[0, 0, 0], wxyz=IDENTITY))])
+    belief = WorldModel(mesh_root=".", robot_base=FramedPose(xyz=list(ROBOT_BASE_XYZ), wxyz=IDENTITY,
+                                                             relative_to="world"), parts=[peg, block])
+    truth = belief.model_copy(update={"parts": [peg.model_copy(update={"pose": at(T_peg)}), block]})
     pair = PegInHole.from_diameters("peg", "peg_tip", "block", "bore", peg_diameter=diameter,
                                     hole_diameter=diameter + geometry.clearance_mm / 1000, hole_depth=length,
                                     peg_chamfer=c, hole_chamfer=c, peg_length=length + GRIP_STUB,
                                     top_face_width=0.04, tip_offset=c)
-    return world, pair
+    return belief, truth, pair
 
 
 def _pose_error(sim: Simulator, length: float) -> PoseError:
@@ -118,12 +123,12 @@ def run_insertion(trial: TrialInput) -> TrialRecord:
     q0 = np.array(HOME_Q)
     T_world_base = np.eye(4)
     T_world_base[:3, 3] = ROBOT_BASE_XYZ
-    world, pair = _world(geometry, T_world_base @ robot.fk(q0, robot.tcp), sampled)
+    belief, truth, pair = _worlds(geometry, T_world_base @ robot.fk(q0, robot.tcp), sampled)
     params = ContactParams(stiffness=CELL_CONTACT_STIFFNESS * sampled["stiffness_factor"], mu=MU * sampled["mu_factor"])
-    contact = ContactModel(world, params, pairs=[pair], load_meshes=False)  # the pair is all that can touch
+    contact = ContactModel(truth, params, pairs=[pair], load_meshes=False)  # the pair is all that can touch
     sensor = FTSensor(bias=sampled["ft_bias"], noise_std=FT_NOISE, seed=trial.seed)
-    sim = Simulator(robot, world, q0, SimConfig(seed=trial.seed), contact=contact, sensor=sensor)
-    runner = SkillRunner(sim, robot)
+    sim = Simulator(robot, truth, q0, SimConfig(seed=trial.seed), contact=contact, sensor=sensor)
+    runner = SkillRunner(sim, robot, world=belief)  # the robot knows the nominal grasp, not the error
     grasp = runner.run(L.close_gripper())
     insert = (runner.run(L.cylinder_insert("peg_tip", force, dither, depth=geometry.length_mm / 1000, hole_frame="bore",
                                            timeout=float(prm.get("timeout_s", 20.0))))

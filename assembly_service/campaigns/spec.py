@@ -16,27 +16,13 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from skills.scenario import PerturbationRanges as Perturbation  # the scenario's ranges (interface 2)
+
 SCHEMA_VERSION = "1.0"
 
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
-
-
-class Perturbation(_Strict):
-    """Ranges of the truth's perturbation, each uniform in ±value (the fields of skills.scenario's
-    PerturbationRanges). In an insertion trial `presentation_mm`/`presentation_deg` are the peg's pose error in
-    the hand (lateral, and tilt about the tip), the error a presentation or grasp leaves at the hole."""
-
-    presentation_mm: float = Field(0.0, ge=0, description="part presentation, lateral, mm (uniform per axis)")
-    presentation_deg: float = Field(0.0, ge=0, description="part presentation, tilt, degrees (uniform per axis)")
-    fixed_part_mm: float = Field(0.0, ge=0, description="the fixed part's position, mm")
-    fixed_part_deg: float = Field(0.0, ge=0, description="the fixed part's orientation, degrees")
-    grasp_slip_mm: float = Field(0.0, ge=0, description="slip of the part in the gripper, mm")
-    mu_scale: float = Field(0.0, ge=0, lt=1, description="friction, relative: 0.3 = mu x (1 ± 0.3)")
-    stiffness_scale: float = Field(0.0, ge=0, lt=1, description="contact stiffness, relative")
-    ft_bias_n: float = Field(0.0, ge=0, description="F/T force bias, N per axis")
-    ft_bias_nm: float = Field(0.0, ge=0, description="F/T torque bias, N m per axis")
 
 
 class Geometry(_Strict):
