@@ -1,4 +1,5 @@
-# The arbench service image: the planner API (and, with the control-layer issues, the viewer).
+# The arbench service image: the planner API, the executions and the browser viewer (viser serves its own
+# client from the wheel: nothing is fetched at run time).
 # Two stages: the contact model's C extension needs a compiler to build, the running image does not.
 FROM python:3.11-slim-bookworm AS build
 RUN apt-get update && apt-get install -y --no-install-recommends gcc libc6-dev && rm -rf /var/lib/apt/lists/*
@@ -19,5 +20,5 @@ COPY cad_samples ./cad_samples
 USER arbench
 ENV ARBENCH_DATA_DIR=/data
 VOLUME /data
-EXPOSE 8000
+EXPOSE 8000 8080
 CMD ["arbench", "serve", "--host", "0.0.0.0", "--port", "8000"]

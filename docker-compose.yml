@@ -1,5 +1,11 @@
-# arbench: the planner service with PostgreSQL. Needs a Docker engine (not present on the CI machines,
-# where tests/test_compose.py checks this file instead).
+# arbench: the planner API and the browser viewer, with PostgreSQL. Needs a Docker engine (not present on the
+# CI machines, where tests/test_compose.py checks this file and the Dockerfile instead).
+#
+#   ARBENCH_API_TOKEN=$(openssl rand -hex 16) docker compose up
+#
+# Every setting is an environment variable with a safe default. The API binds 0.0.0.0 inside its container,
+# so it requires the token (it refuses to start without one); both ports are published on the host's
+# loopback only. Executions run in the API process (no separate worker).
 name: arbench
 services:
   db:
@@ -16,7 +22,7 @@ services:
       timeout: 3s
       retries: 20
 
-  service:
+  api:
     build: .
     command: ["arbench", "serve", "--host", "0.0.0.0", "--port", "8000"]
     environment:
@@ -24,10 +30,14 @@ services:
       ARBENCH_DATA_DIR: /data
       # Binding beyond loopback requires a token; the service refuses to start without one.
       ARBENCH_API_TOKEN: ${ARBENCH_API_TOKEN:?set ARBENCH_API_TOKEN}
+      ARBENCH_VIEWER_PORT: "8080"
+      # the viewer address the API hands out (viewer_url): as the host sees the published port
+      ARBENCH_VIEWER_URL: ${ARBENCH_VIEWER_URL:-http://127.0.0.1:8080}
     ports:
       - "127.0.0.1:8000:8000"
+      - "127.0.0.1:8080:8080"
     volumes:
-      - meshes:/data
+      - data:/data
     depends_on:
       db:
         condition: service_healthy
@@ -39,4 +49,4 @@ services:
 
 volumes:
   pgdata:
-  meshes:
+  data:

@@ -32,6 +32,10 @@ class Settings(BaseModel):
     max_triangles_total: int = Field(default=10_000_000, gt=0)
     max_part_extent: float = Field(default=10.0, gt=0, description="largest plausible part size in m (catches mm)")
     mesh_cache_size: int = Field(default=256, ge=0, description="parsed meshes kept in memory for planning")
+    viewer_enabled: bool = Field(default=True, description="serve the browser viewer beside the API (arbench serve)")
+    viewer_port: int = Field(default=8080, ge=0, le=65535, description="the viewer's port (0: a free one)")
+    viewer_url: str | None = Field(default=None, description="the viewer address handed out as viewer_url "
+                                                             "(default http://<host>:<viewer port>/)")
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Settings":
