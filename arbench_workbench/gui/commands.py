@@ -10,6 +10,7 @@ import FreeCADGui
 
 from arbench_workbench.gui import paths, selection
 from arbench_workbench.gui.panels import report_error
+from arbench_workbench.gui.plan_on_server import PlanOnServerCommand
 
 
 def _core():
@@ -343,7 +344,7 @@ class SuggestTasksCommand(_Command):
 
 ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,
                      InsertTaskCommand, PlaceTaskCommand, ScrewTaskCommand, TaskOrderCommand, SymmetryCommand)
-PACKAGE_COMMANDS = (SuggestTasksCommand, ValidateCommand, ExportCommand)
+PACKAGE_COMMANDS = (SuggestTasksCommand, ValidateCommand, ExportCommand, PlanOnServerCommand)
 ALL_COMMANDS = ANNOTATE_COMMANDS + PACKAGE_COMMANDS
 
 

@@ -68,7 +68,7 @@ class SceneView:
             moving += 0 if part.fixed else 1
             root = self.server.scene.add_frame(f"/parts/{part.name}", show_axes=False)
             _set_pose(root, part.pose.matrix())
-            mesh = trimesh.load(world.mesh_path(part), force="mesh")
+            mesh = trimesh.load(world.mesh_path(part), file_type="stl", force="mesh")  # stored meshes may have no suffix
             self.server.scene.add_mesh_simple(f"/parts/{part.name}/mesh", mesh.vertices.astype(np.float32),
                                               mesh.faces.astype(np.uint32), color=color, **NO_SHADOWS)
             for fr in part.frames:

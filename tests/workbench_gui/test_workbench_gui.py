@@ -18,7 +18,7 @@ pytestmark = pytest.mark.freecad
 SELECTION_COMMANDS = ["ARBench_PartFrame", "ARBench_FeatureFrame", "ARBench_GraspFrame", "ARBench_EditFrame",
                       "ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask", "ARBench_TaskOrder",
                       "ARBench_Symmetry"]
-DOCUMENT_COMMANDS = ["ARBench_SuggestTasks", "ARBench_Validate", "ARBench_Export"]
+DOCUMENT_COMMANDS = ["ARBench_SuggestTasks", "ARBench_Validate", "ARBench_Export", "ARBench_PlanOnServer"]
 ALL_COMMANDS = SELECTION_COMMANDS + DOCUMENT_COMMANDS
 TASKS = ["ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask"]
 
