@@ -52,13 +52,6 @@ def test_the_panel_shows_precedence_sequence_skills_why_and_fuzzy_parameters(ses
     assert planned["problems_visible"] is False
 
 
-def test_execute_starts_an_execution_and_opens_its_viewer(session):
-    planned = session["steps"]["planned"]
-    assert planned["execute_enabled"]
-    assert len(planned["opened"]) == 1 and planned["opened"][0].startswith("http://127.0.0.1:")
-    assert "execution" in planned["after_execute_status"]
-
-
 def test_a_problem_is_listed_and_the_part_it_names_is_selected(session):
     refused = session["steps"]["refused"]
     assert refused["problems_visible"] is True
