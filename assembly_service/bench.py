@@ -155,6 +155,7 @@ def sampled_precedence(pkg: Any, meshes: Any, step: float = SAMPLE_STEP) -> tupl
                     if other in movers:
                         pairs.add((t.name, movers[other]))
                     break
+    pairs |= {(movers[t.fixed_part], t.name) for t in pkg.tasks if t.fixed_part in movers}  # support, as the planner
     return pairs, queries
 
 

@@ -15,6 +15,7 @@ from assembly_service.app.problems import ProblemError
 from assembly_service.app.services import Services
 from assembly_service.db.models import AssemblyRow
 from assembly_service.package.models import AssemblyPackage
+from assembly_service.planning import precedence as precedence_module
 from assembly_service.planning import (
     BlockedTaskError,
     CellConfig,
@@ -24,6 +25,7 @@ from assembly_service.planning import (
     PrecedenceCycleError,
     PrecedenceGraph,
     SkillSelectionRules,
+    SubassemblyError,
     liaison_graph,
     make_plan,
     precedence_graph,
@@ -44,6 +46,10 @@ def planning_problem(exc: PlanningError) -> dict[str, Any]:
         return {"status": 422, "slug": "precedence-cycle", "title": "No feasible assembly sequence",
                 "detail": str(exc), "tasks": exc.tasks, "parts": exc.parts,
                 "errors": [{"pointer": "/tasks", "detail": f"task '{t}' is in the cycle"} for t in exc.tasks]}
+    if isinstance(exc, SubassemblyError):
+        return {"status": 422, "slug": "subassembly-needed", "title": "The task needs a subassembly",
+                "detail": str(exc), "tasks": exc.tasks, "parts": exc.parts,
+                "errors": [{"pointer": "/tasks", "detail": str(exc), "part": exc.part}]}
     if isinstance(exc, BlockedTaskError):
         return {"status": 422, "slug": "task-blocked", "title": "A task cannot be done", "detail": str(exc),
                 "tasks": [exc.task], "parts": [exc.part, *exc.blockers], "direction": exc.direction,
@@ -72,8 +78,8 @@ def liaison(services: Services, session: Session, row: AssemblyRow) -> LiaisonGr
 def precedence(services: Services, session: Session, row: AssemblyRow,
                progress: Callable[[float, str], None] | None = None) -> PrecedenceGraph:
     """The stored precedence graph, or compute and store it (`progress(fraction, message)` while sweeping)."""
-    if row.precedence is not None:
-        return PrecedenceGraph.model_validate(row.precedence)
+    if row.precedence is not None and row.precedence.get("schema_version") == precedence_module.SCHEMA_VERSION:
+        return PrecedenceGraph.model_validate(row.precedence)  # a graph of an older version is computed again
     if row.precedence_problem is not None:
         raise_problem(row.precedence_problem)
     try:

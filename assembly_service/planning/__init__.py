@@ -6,7 +6,7 @@
     plan = make_plan(pkg, meshes, precedence)
 """
 from assembly_service.planning.cell import CellConfig, default_cell, load_cell
-from assembly_service.planning.errors import BlockedTaskError, PlanningError, PrecedenceCycleError
+from assembly_service.planning.errors import BlockedTaskError, PlanningError, PrecedenceCycleError, SubassemblyError
 from assembly_service.planning.generated import generated_stack
 from assembly_service.planning.liaison import LiaisonGraph, liaison_graph
 from assembly_service.planning.loading import load_package_dir
@@ -16,6 +16,6 @@ from assembly_service.planning.skills import SkillSelectionRules
 
 __all__ = [
     "BlockedTaskError", "CellConfig", "LiaisonGraph", "Plan", "PlanEntry", "PlanningError", "PrecedenceCycleError",
-    "PrecedenceGraph", "SkillSelectionRules", "default_cell", "generated_stack", "liaison_graph", "load_cell",
+    "PrecedenceGraph", "SkillSelectionRules", "SubassemblyError", "default_cell", "generated_stack", "liaison_graph", "load_cell",
     "load_package_dir", "make_plan", "precedence_graph",
 ]

@@ -15,7 +15,8 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from assembly_service.package.models import FramedPose, Name
 from assembly_service.planning.errors import PlanningError
 
-SCHEMA_VERSION = "1.1"  # 1.1 adds the optional `rulebase`; a 1.0 document loads unchanged
+SCHEMA_VERSION = "1.1"  # 1.1 adds the optional `rulebase` and `gravity`; a 1.0 document loads unchanged
+STANDARD_GRAVITY = [0.0, 0.0, -9.80665]  # m/s^2, world frame
 WORLD_FRAME = "world"
 ASSEMBLY_FRAME = "assembly"
 DEFAULT_CELL = Path(__file__).with_name("compressor_cell.yaml")
@@ -60,6 +61,8 @@ class CellConfig(_Model):
     schema_version: Literal["1.0", "1.1"] = SCHEMA_VERSION
     name: Name
     world_frame: Literal["world"] = WORLD_FRAME
+    gravity: list[float] = Field(default=STANDARD_GRAVITY, min_length=3, max_length=3,
+                                 description="gravity in the world frame, m/s^2; 'up' is against it")
     assembly_pose: FramedPose = Field(description="the assembly frame, relative to 'world'")
     robot: Robot
     tools: list[Tool] = Field(min_length=1)
@@ -75,6 +78,8 @@ class CellConfig(_Model):
 
     @model_validator(mode="after")
     def _references(self) -> "CellConfig":
+        if sum(c * c for c in self.gravity) < 1e-12:
+            raise ValueError(f"cell '{self.name}': gravity must not be zero (it says which way is up)")
         names = [WORLD_FRAME, ASSEMBLY_FRAME, self.robot.base_frame, self.robot.flange_frame]
         names += [f.name for f in self.frames] + [t.tcp_frame for t in self.tools]
         names += [p.frame for p in self.presentations]

@@ -3,8 +3,9 @@
 # Poses are {xyz (m), wxyz}, each relative to a named frame. The assembly frame (the fixture)
 # sits in front of the robot; parts are offered upright on feeders beside it, on a shelf 0.25 m up
 # (the layout whose reach and joint ranges the executor's runs are tuned to).
-schema_version: "1.0"
+schema_version: "1.1"
 name: compressor_cell
+gravity: [0.0, 0.0, -9.80665]  # m/s^2 in the world frame: "up" is +z
 assembly_pose: {relative_to: world, xyz: [0.45, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
 robot:
   model: kuka_lbr_iiwa_14_r820

@@ -1,13 +1,14 @@
 """A generated test assembly: a stack of plates and pins whose precedence is known by construction.
 
 Plate 0 is the fixed base. Plate i (i >= 1) is placed down onto plate i-1 and has one square
-through-hole, at position A for odd i and B for even i; pin i is inserted down into that hole,
-flush with the plate's top, and stands on plate i-1 (solid there). Removing a part upwards:
+through-hole, at position A for odd i and B for even i; pin i is inserted down through that hole,
+flush with the plate's top, and stands on plate i-1 (solid there), its fixed part. Removing a part upwards:
 - plate i meets every plate above it, and every pin above it that stands over its solid (j - i odd);
   it slides freely past pins over its hole (its own, and j - i even);
 - pin i meets the plates above it that are solid over it (j - i odd), and the pins above it at the
   same position (j - i even); plates with a hole there let it pass.
-So task(x) comes before task(y) exactly when y's part is one of those blockers of x's part.
+So task(x) comes before task(y) exactly when y's part is one of those blockers of x's part. Support adds
+nothing: pin i stands on plate i-1's solid, so plate i-1 already meets pin i on its way up.
 """
 from __future__ import annotations
 
@@ -102,8 +103,10 @@ def generated_stack(n_parts: int) -> tuple[AssemblyPackage, dict[str, trimesh.Tr
         part(name, pin_mesh(), [_hole_x(i), 0.0, i * THICKNESS])
         frame(f"{name}_tip", name, "feature", [0.0, 0.0, 0.0], DOWN)
         frame(f"{name}_grasp", name, "grasp", [0.0, 0.0, THICKNESS], DOWN)
-        tasks.append({"name": f"insert_pin_{i}", "type": "insert", "moving_part": name, "fixed_part": f"plate_{i}",
-                      "moving_frame": f"{name}_tip", "fixed_frame": f"plate_{i}_hole", "task_frame": f"{name}_tip",
+        frame(f"plate_{i - 1}_pin_{i}_seat", f"plate_{i - 1}", "feature", [_hole_x(i), 0.0, THICKNESS])
+        tasks.append({"name": f"insert_pin_{i}", "type": "insert", "moving_part": name, "fixed_part": f"plate_{i - 1}",
+                      "moving_frame": f"{name}_tip", "fixed_frame": f"plate_{i - 1}_pin_{i}_seat",
+                      "task_frame": f"{name}_tip",
                       "grasp_frame": f"{name}_grasp", "assembly_direction": [0.0, 0.0, -1.0],
                       "parameters": {"type": "insert", "peg_diameter": 2 * PIN_RADIUS,
                                      "hole_diameter": 2 * (PIN_RADIUS + RADIAL_GAP), "clearance": 2 * RADIAL_GAP,

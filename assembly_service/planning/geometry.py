@@ -54,6 +54,22 @@ def eroded_vertices(mesh: trimesh.Trimesh, tolerance: float) -> np.ndarray:
     return np.asarray(mesh.vertices) - inward * tolerance * np.asarray(mesh.vertex_normals)
 
 
+def inward_offsets(mesh: trimesh.Trimesh) -> np.ndarray:
+    """Per vertex, the displacement that moves every adjacent face inward by 1 (a mitred offset: at a box corner
+    it is (1, 1, 1)); least squares where the faces around a vertex cannot all move by exactly 1 (curved)."""
+    normals = np.asarray(mesh.face_normals)
+    if mesh.is_watertight and mesh.volume < 0:  # wound inside-out: its normals point in
+        normals = -normals
+    faces = np.asarray(mesh.faces)
+    A = np.zeros((len(mesh.vertices), 3, 3))
+    b = np.zeros((len(mesh.vertices), 3))
+    outer = np.einsum("fi,fj->fij", normals, normals)
+    for k in range(3):
+        np.add.at(A, faces[:, k], outer)
+        np.add.at(b, faces[:, k], normals)
+    return -np.einsum("vij,vj->vi", np.linalg.pinv(A, rcond=1e-6), b)
+
+
 @dataclass
 class PartGeometry:
     """One part at its assembled pose: the mesh in the assembly frame, its fcl object and AABB."""
@@ -176,8 +192,9 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def make_sweep(g: PartGeometry, direction: np.ndarray, length: float, tolerance: float,
-               eps: float = 1e-9) -> Sweep:
-    v0 = g.eroded(tolerance)
+               eps: float = 1e-9, start_vertices: np.ndarray | None = None) -> Sweep:
+    """The sweep of `g` eroded by `tolerance` (or of `start_vertices`, the part's vertices shrunk otherwise)."""
+    v0 = g.eroded(tolerance) if start_vertices is None else start_vertices
     faces = np.asarray(g.mesh.faces)
     along = np.asarray(g.mesh.face_normals) @ direction
     n = len(v0)

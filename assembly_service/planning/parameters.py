@@ -1,6 +1,8 @@
 """Application parameters of a task, from the package (frames by name, offsets, lengths, pitch)."""
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -28,6 +30,16 @@ class ApplicationParameters(BaseModel):
     symmetry_frame: str | None = None
     assembly_direction: Vec3 = Field(description="assembly frame")
     direction_in_fixed_frame: Vec3 = Field(description="the assembly direction in fixed_frame's axes")
+    hole_on: Literal["fixed", "moving"] = Field(default="fixed", description="which part carries the hole (or the "
+                                                "internal thread); 'moving': a pulley onto a shaft, a nut onto a bolt")
+    hole_frame: str | None = Field(default=None, description="the hole's (or internal thread's) feature frame: "
+                                   "fixed_frame, or moving_frame when hole_on is 'moving'")
+    insertion_axis: Vec3 | None = Field(default=None, description="the direction the moving part travels, in "
+                                        "task_frame's axes (the task frame is on the moving part's mating feature: "
+                                        "its hole when hole_on is 'moving')")
+    engagement: float | None = Field(default=None, description="overlap of the mating features when assembled, m")
+    travel: float | None = Field(default=None, description="how far the leading end travels from the mouth to its "
+                                 "place, m: the engagement for a blind hole, more for a through-insertion")
     assembled_pose: FramedPose = Field(description="task_frame relative to fixed_frame when assembled")
     prehole_pose: FramedPose = Field(description="task_frame relative to fixed_frame before the guarded approach: "
                                      "the assembled pose backed off by approach_depth against the assembly direction")
@@ -42,7 +54,8 @@ class ApplicationParameters(BaseModel):
     postgrasp_offset: float
     prehole_offset: float
     retract_offset: float
-    approach_depth: float = Field(description="how far the moving frame is still out of its final pose at prehole, m")
+    approach_depth: float = Field(description="how far the moving frame is still out of its final pose at prehole, m: "
+                                  "the travel plus prehole_offset")
     guard_force_threshold: float
     guard_max_travel: float = Field(description="a guarded motion fails if no contact within this distance, m")
     insertion_length: float | None = None
@@ -77,9 +90,8 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
     rel = np.linalg.inv(T_fixed) @ T_task
     d_fixed = T_fixed[:3, :3].T @ np.asarray(task.assembly_direction, dtype=float)
     p = task.parameters
-    depth = {InsertParameters: lambda: p.insertion_length, ScrewParameters: lambda: p.engagement_length,
-             PlaceParameters: lambda: 0.0}[type(p)]()
-    approach = depth + rules.prehole_offset
+    engagement, travel = _engagement_and_travel(p)
+    approach = travel + rules.prehole_offset
     pre = rel.copy()
     pre[:3, 3] -= d_fixed * approach
     part = pkg.part(task.moving_part)
@@ -93,17 +105,21 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
         return _framed(T, grasp)
 
     extra: dict[str, object] = {}
+    if not isinstance(p, PlaceParameters):
+        axis = T_task[:3, :3].T @ np.asarray(task.assembly_direction, dtype=float)
+        extra = {"hole_frame": task.moving_frame if task.hole_on == "moving" else task.fixed_frame,
+                 "insertion_axis": [float(c) + 0.0 for c in axis], "engagement": engagement, "travel": travel}
     if isinstance(p, InsertParameters):
-        extra = {"insertion_length": p.insertion_length, "peg_diameter": p.peg_diameter,
-                 "hole_diameter": p.hole_diameter, "clearance": p.clearance}
+        extra |= {"insertion_length": p.insertion_length, "peg_diameter": p.peg_diameter,
+                  "hole_diameter": p.hole_diameter, "clearance": p.clearance}
     elif isinstance(p, ScrewParameters):
-        extra = {"pitch": p.pitch, "engagement_length": p.engagement_length, "turns": p.engagement_length / p.pitch,
-                 "nominal_diameter": p.nominal_diameter}
+        extra |= {"pitch": p.pitch, "engagement_length": p.engagement_length, "turns": p.engagement_length / p.pitch,
+                  "nominal_diameter": p.nominal_diameter}
     else:
         extra = {"seat_normal": list(p.seat_normal), "contact_area": p.contact_area}
     return ApplicationParameters(
         grasp_frame=grasp, moving_frame=task.moving_frame, fixed_frame=task.fixed_frame, task_frame=task.task_frame,
-        presentation_frame=presentation_frame, tool=tool, tcp_frame=cell.tool(tool).tcp_frame,
+        presentation_frame=presentation_frame, tool=tool, tcp_frame=cell.tool(tool).tcp_frame, hole_on=task.hole_on,
         symmetry_frame=part.symmetry.frame if part.symmetry else None,
         assembly_direction=[float(c) for c in task.assembly_direction],
         direction_in_fixed_frame=[float(c) + 0.0 for c in d_fixed], assembled_pose=_framed(rel, task.fixed_frame),
@@ -113,6 +129,14 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
         postgrasp_offset=rules.postgrasp_offset, prehole_offset=rules.prehole_offset,
         retract_offset=rules.retract_offset, approach_depth=approach,
         guard_force_threshold=rules.guard_force_threshold, guard_max_travel=2.0 * rules.prehole_offset, **extra)
+
+
+def _engagement_and_travel(p: InsertParameters | ScrewParameters | PlaceParameters) -> tuple[float, float]:
+    """(engagement, travel), m; a package without a travel describes a blind hole: the travel is the engagement."""
+    if isinstance(p, PlaceParameters):
+        return 0.0, 0.0
+    engagement = p.insertion_length if isinstance(p, InsertParameters) else p.engagement_length
+    return engagement, p.travel if p.travel is not None else engagement
 
 
 def grasp_in_part(pkg: AssemblyPackage, grasp: str) -> np.ndarray:

@@ -16,6 +16,7 @@ from assembly_service.planning.process import ProcessParameters, insertion_proce
 from assembly_service.planning.sequence import SequenceChoice, choose_sequence
 from assembly_service.planning.skills import COMPOSED_SKILLS, SkillChoice, SkillSelectionRules, select_skill
 from assembly_service.planning.composed import task_machine, tool_change_machine
+from assembly_service.planning.stability import Stability, assess
 from skills.composed import ComposedSkillSpec
 
 SCHEMA_VERSION = "1.1"  # 1.1: composed_skill (the bound machine) in place of 1.0's steps
@@ -48,6 +49,8 @@ class Plan(Model):
     sequence_choice: SequenceChoice
     feasible_sequences: int | float
     entries: list[PlanEntry]
+    stability: Stability | None = Field(default=None, description="after each step: the parts that need holding, "
+                                        "and any not connected to a fixed part")
     warnings: list[str] = []
 
 
@@ -95,8 +98,13 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
                                  selection=choice,
                                  application_parameters=app, process_parameters=process,
                                  composed_skill=machine, tool_change_skill=changer))
+    stability = assess(pkg, precedence, seq.order, cell)
+    warnings += [f"part '{s.part}' {s.detail}" for s in stability.parts if s.held_from is not None]
+    warnings += [f"after step {s.index} ('{s.task}'): {', '.join(map(repr, s.unsupported))} not connected to a fixed "
+                 f"part" for s in stability.steps if s.unsupported]
     return Plan(assembly=pkg.name, cell=cell, rules=rules, sequence=seq.order, sequence_choice=seq,
-                feasible_sequences=precedence.feasible_sequences, entries=entries, warnings=warnings)
+                feasible_sequences=precedence.feasible_sequences, entries=entries, stability=stability,
+                warnings=warnings)
 
 
 def _atomic(skills: tuple[str, ...], symmetric: bool) -> list[str]:

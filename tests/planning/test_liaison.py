@@ -40,11 +40,11 @@ def test_stack_liaison_edges_by_hand():
     assert _edges(g) == {
         ("task", frozenset(("plate_1", "plate_0")), "place_plate_1"),
         ("task", frozenset(("plate_2", "plate_1")), "place_plate_2"),
-        ("task", frozenset(("pin_1", "plate_1")), "insert_pin_1"),
-        ("task", frozenset(("pin_2", "plate_2")), "insert_pin_2"),
-        ("contact", frozenset(("pin_1", "plate_0")), None),  # pin 1 stands on the base
+        ("task", frozenset(("pin_1", "plate_0")), "insert_pin_1"),  # pin 1 stands on the base
+        ("task", frozenset(("pin_2", "plate_1")), "insert_pin_2"),  # pin 2 stands on plate 1
+        ("contact", frozenset(("pin_1", "plate_1")), None),  # pin 1 in plate 1's hole
+        ("contact", frozenset(("pin_2", "plate_2")), None),  # pin 2 in plate 2's hole
         ("contact", frozenset(("pin_1", "plate_2")), None),  # plate 2 covers pin 1
-        ("contact", frozenset(("pin_2", "plate_1")), None),  # pin 2 stands on plate 1
     }
 
 

@@ -279,6 +279,11 @@ def test_pin_too_thick_for_its_hole_is_blocked_by_its_own_mate():
     import trimesh
 
     pkg, meshes, _ = generated_stack(5)
+    tasks = [t.model_dump(mode="json") for t in pkg.tasks]
+    for t in tasks:  # pin 1 annotated as going into plate 1's hole (its mate), not onto plate 0
+        if t["name"] == "insert_pin_1":
+            t.update(fixed_part="plate_1", fixed_frame="plate_1_hole")
+    pkg = rebuild(pkg, tasks=tasks)
     fat = trimesh.creation.cylinder(radius=0.0045, height=0.01, sections=32)  # hole half-width is 4.1 mm
     fat.apply_translation((0, 0, 0.005))
     with pytest.raises(BlockedTaskError) as info:

@@ -115,8 +115,8 @@ def test_bad_plan_request_is_a_problem_with_a_pointer(client, stack):
 def test_stack_precedence_and_plan_order(client, stack):
     assembly = upload(client, stack).json()
     graph = client.get(assembly["links"]["precedence_graph"]).json()
-    assert {(e["before"], e["after"], e["blocking_part"]) for e in graph["edges"]} == {
-        ("place_plate", "place_cap", "cap")}
+    assert {(e["before"], e["after"], e["reason"], e["blocking_part"] or e["supporting_part"]) for e in graph["edges"]} == {
+        ("place_plate", "place_cap", "blocking", "cap"), ("place_plate", "place_cap", "support", "plate")}
     plan = client.post(assembly["links"]["plans"]).json()["plan"]
     assert plan["sequence"].index("place_plate") < plan["sequence"].index("place_cap")
 
@@ -194,7 +194,7 @@ def test_precedence_progress_as_server_sent_events(client, stack):
     events = _events(resp.text)
     progress = [d["fraction"] for e, d in events if e == "progress"]
     assert len(progress) >= 3 and progress == sorted(progress) and progress[-1] == 1.0
-    assert events[-1] == ("done", {"href": assembly["links"]["precedence_graph"], "edges": 1, "feasible_sequences": 3})
+    assert events[-1] == ("done", {"href": assembly["links"]["precedence_graph"], "edges": 2, "feasible_sequences": 3})  # blocking + support
     assert _events(client.get(url).text) == [events[-1]]  # stored: answered at once
     assert client.get("/v1/assemblies/nope/precedence-graph/events").status_code == 404
 
