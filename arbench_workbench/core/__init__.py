@@ -13,7 +13,8 @@ from arbench_workbench.core.frames import (
     set_frame_offset,
     set_symmetry,
 )
-from arbench_workbench.core.suggest import Suggestion, suggest_insert_tasks
+from arbench_workbench.core.step_import import import_step, scale_summary
+from arbench_workbench.core.suggest import Suggestion, fix_base_part, make_suggested_task, suggest_fits, suggest_insert_tasks
 from arbench_workbench.core.tasks import make_task, set_precedence
 from arbench_workbench.core.validation import validate
 
@@ -22,15 +23,20 @@ __all__ = [
     "Problem",
     "Suggestion",
     "export_package",
+    "fix_base_part",
+    "import_step",
     "is_arbench_object",
     "make_feature_frame",
     "make_grasp_frame",
     "make_part_frame",
+    "make_suggested_task",
     "make_task",
     "rebind",
     "set_frame_offset",
     "set_precedence",
+    "scale_summary",
     "set_symmetry",
+    "suggest_fits",
     "suggest_insert_tasks",
     "validate",
 ]

@@ -75,6 +75,9 @@ def _largest_radius(shapes) -> float:
         for face in shape.Faces:
             s = face.Surface
             r = max([r] + [float(getattr(s, a)) for a in ("Radius", "MajorRadius") if hasattr(s, a)])
+            if not isinstance(s, geometry.ANALYTIC_SURFACES):  # a B-spline cylinder
+                fit = geometry.axial_fit(face)
+                r = max(r, fit.radius or 0.0) if fit is not None else r
         for edge in shape.Edges:
             if hasattr(edge.Curve, "Radius"):
                 r = max(r, float(edge.Curve.Radius))
@@ -182,8 +185,8 @@ def smallest_clearance(doc) -> Optional[float]:
     return min(values) if values else None
 
 
-def _source(doc) -> dict:
-    path = doc.FileName
+def _source(doc, source_path: Optional[str] = None) -> dict:
+    path = source_path or doc.FileName
     if path and os.path.isfile(path):
         with open(path, "rb") as f:
             digest = hashlib.sha256(f.read()).hexdigest()
@@ -194,8 +197,9 @@ def _source(doc) -> dict:
     return {"model": model, "sha256": digest, "freecad_version": ".".join(FreeCAD.Version()[:3]), "exporter": EXPORTER}
 
 
-def build_package(doc, name: Optional[str] = None) -> tuple:
-    """(assembly.json content, {mesh path: STL bytes}) for a validated document."""
+def build_package(doc, name: Optional[str] = None, source_path: Optional[str] = None) -> tuple:
+    """(assembly.json content, {mesh path: STL bytes}) for a validated document; source_path names the model
+    it came from when that is not the document's own file (an imported STEP file)."""
     errors = [p for p in validate(doc, refresh=True) if p.severity == "error"]
     if errors:
         raise AnnotationError("cannot export '{}': {}".format(doc.Label, "; ".join(str(p) for p in errors)))
@@ -265,7 +269,7 @@ def build_package(doc, name: Optional[str] = None) -> tuple:
     content = {
         "schema_version": SCHEMA_VERSION, "name": name or fr.object_name(doc),
         "units": {"length": "m", "angle": "rad", "mass": "kg", "force": "N"}, "assembly_frame": "assembly",
-        "source": _source(doc), "tessellation": tessellation, "parts": part_entries, "frames": frame_entries,
+        "source": _source(doc, source_path), "tessellation": tessellation, "parts": part_entries, "frames": frame_entries,
         "tasks": task_entries, "precedence": precedence,
     }
     return content, meshes
@@ -283,7 +287,7 @@ def _write_folder(out_dir: str, files: dict) -> None:
     parent = os.path.dirname(out_dir)
     os.makedirs(parent, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix=".arbench-export-", dir=parent)
-    os.chmod(tmp, 0o755)
+    os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes it 0700
     try:
         for rel, data in files.items():
             path = os.path.join(tmp, rel)
@@ -302,10 +306,17 @@ def _write_folder(out_dir: str, files: dict) -> None:
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def _write_zip(path: str, files: dict) -> None:
     path = os.path.abspath(path)
     fd, tmp = tempfile.mkstemp(prefix=".arbench-export-", suffix=".zip", dir=os.path.dirname(path))
     os.close(fd)
+    os.chmod(tmp, 0o666 & ~_umask())  # as an ordinary new file; mkstemp makes it 0600
     try:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             for rel in sorted(files):
@@ -319,10 +330,14 @@ def _write_zip(path: str, files: dict) -> None:
             os.remove(tmp)
 
 
-def export_package(doc, out_dir: str, *, as_zip: bool = False, name: Optional[str] = None) -> dict:
-    """Write the package to the folder out_dir (or the zip out_dir[.zip]); returns the assembly.json content."""
-    content, meshes = build_package(doc, name)
-    files = dict(meshes)
+def export_package(doc, out_dir: str, *, as_zip: bool = False, name: Optional[str] = None,
+                   source_path: Optional[str] = None, extra_files: Optional[dict] = None) -> dict:
+    """Write the package to the folder out_dir (or the zip out_dir[.zip]); returns the assembly.json content.
+
+    extra_files ({relative path: bytes}, e.g. a suggest.json report) are written with it, all at once."""
+    content, meshes = build_package(doc, name, source_path)
+    files = dict(extra_files or {})
+    files.update(meshes)
     files["assembly.json"] = dumps(content)
     if as_zip:
         _write_zip(out_dir if str(out_dir).endswith(".zip") else str(out_dir) + ".zip", files)

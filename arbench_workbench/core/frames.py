@@ -13,6 +13,7 @@ from typing import Optional
 import FreeCAD
 
 from arbench_workbench.core import geometry
+from arbench_workbench.core import parts as part_tree
 from arbench_workbench.core.errors import AnnotationError, Problem
 
 KIND_PROPERTY = "ArbenchKind"
@@ -127,7 +128,7 @@ def object_name(obj) -> str:
 # --- creation -------------------------------------------------------------------------------------
 
 def _check_part(part) -> None:
-    if part is None or getattr(part, "Shape", None) is None or part.Shape.isNull():
+    if part is None or not part_tree.has_shape(part):
         raise AnnotationError("'{}' is not a part with a shape".format(getattr(part, "Label", part)))
     if arbench_kind(part) is not None:
         raise AnnotationError("'{}' is an ARBench annotation, not a part".format(part.Label))
@@ -326,7 +327,7 @@ def rebind_frame(obj, shape=None) -> Optional[Problem]:
         obj.PoseInPart = FreeCAD.Placement()
         _update_placement(obj)
         return None
-    if part.Shape.isNull():
+    if not part_tree.has_shape(part):
         return _stale(obj, "part '{}' has no shape".format(part.Label))
     shape = shape if shape is not None else geometry.local_shape(part)
     sig = json.loads(obj.Signature) if obj.Signature else None
@@ -378,7 +379,7 @@ def rebind(doc) -> list:
     for obj in frames_of(doc):
         part = obj.Part
         shape = None
-        if part is not None and not part.Shape.isNull():
+        if part is not None and part_tree.has_shape(part):
             shape = shapes.setdefault(part.Name, geometry.local_shape(part))
         problem = rebind_frame(obj, shape)
         if problem is not None:

@@ -22,6 +22,8 @@ from typing import Optional
 import FreeCAD
 import Part
 
+from arbench_workbench.core import parts
+
 Vector = FreeCAD.Vector
 
 DIRECTION_TOL = 1e-7  # 1 - |cos| below this counts as parallel (about 0.03 degrees)
@@ -49,6 +51,7 @@ class Primitive:
     end_chamfers: dict = field(default_factory=dict)  # "lo"/"hi" -> axial length of an adjacent coaxial cone
     open_end: Optional[str] = None  # "lo" or "hi": the end the frame's z points out of
     open_end_rule: Optional[str] = None  # what decided open_end: "material", "chamfer" or "default"
+    fit_error: Optional[float] = None  # mm: how far a free-form face lies from the cylinder or cone it is taken for
 
     def as_dict(self) -> dict:
         """Plain attributes (mm, part frame) without the pose, for storing on a frame object."""
@@ -60,26 +63,16 @@ class Primitive:
         if self.axial_range is not None:  # a cylinder's or cone's centre: the middle of its axial extent
             c = self.center + self.axis * ((self.axial_range[0] + self.axial_range[1]) / 2)
             out["center"] = [c.x, c.y, c.z]
-        for key in ("radius", "radii", "half_angle", "area", "length", "extent", "hole"):
+        for key in ("radius", "radii", "half_angle", "area", "length", "extent", "hole", "fit_error"):
             v = getattr(self, key)
             if v is not None:
                 out[key] = v
         return out
 
 
-def placement_of(obj) -> FreeCAD.Placement:
-    """A detached copy of obj.Placement: FreeCAD 0.20 writes back (and touches obj) when a method is
-    called on `obj.Placement.Rotation` directly."""
-    return FreeCAD.Placement(obj.Placement)
-
-
 def global_placement(obj) -> FreeCAD.Placement:
-    """The part frame in the assembly (document) frame: obj.Placement composed with any containers'
-    (App::Part) placements around it."""
-    getter = getattr(obj, "getGlobalPlacement", None)
-    if getter is not None:
-        return FreeCAD.Placement(getter())
-    return placement_of(obj)
+    """The part frame in the assembly (document) frame, through any containers (App::Part) and links."""
+    return parts.global_placement(obj)
 
 
 def global_element(part, subname: str):
@@ -90,10 +83,8 @@ def global_element(part, subname: str):
 
 
 def local_shape(part) -> "Part.Shape":
-    """The part's shape expressed in its own part frame (the frame given by `part.Placement`)."""
-    shape = part.Shape.copy()
-    shape.Placement = placement_of(part).inverse().multiply(FreeCAD.Placement(shape.Placement))
-    return shape
+    """The part's shape expressed in its own part frame (see `parts.global_placement`)."""
+    return parts.local_shape(part)
 
 
 def element_names(shape, kind: str) -> list[str]:
@@ -243,13 +234,14 @@ def _classify_edge(shape, edge, subname, edge_parameter, picked_point) -> Primit
 
 def _classify_face(shape, face, subname, picked_point) -> Primitive:
     surface = face.Surface
-    if isinstance(surface, Part.Plane):
+    if isinstance(surface, Part.Plane) or plane_fit(face) is not None:
         c = face.CenterOfMass
-        u, v = surface.parameter(c)
+        u, v = face.Surface.parameter(c)
         n = outward_normal(shape, face, u, v)
         return Primitive("plane", subname, frame_from_z(c, n), center=c, normal=n, area=face.Area)
-    if isinstance(surface, (Part.Cylinder, Part.Cone)):
-        return _classify_axial(shape, face, subname, surface)
+    fit = axial_fit(face)
+    if fit is not None:
+        return _classify_axial(shape, face, subname, fit)
     if isinstance(surface, Part.Sphere):
         c = surface.Center
         return Primitive("sphere", subname, FreeCAD.Placement(c, FreeCAD.Rotation()), center=c,
@@ -265,11 +257,121 @@ def _classify_face(shape, face, subname, picked_point) -> Primitive:
     return Primitive("surface", subname, frame_from_z(p, n), center=p, normal=n, area=face.Area)
 
 
-def _axial_geometry(surface):
-    """(point on axis, unit axis) of a cylinder or cone surface."""
-    if isinstance(surface, Part.Cylinder):
-        return surface.Center, unit(surface.Axis)
-    return surface.Apex, unit(surface.Axis)
+# --- surfaces that are cylinders, cones or planes without saying so (B-splines from a STEP writer) -----
+
+ANALYTIC_SURFACES = (Part.Plane, Part.Cylinder, Part.Cone, Part.Sphere, Part.Toroid)
+FIT_TOLERANCE = 0.01  # mm: a free-form face this close to a cylinder, cone or plane is treated as one
+FIT_SAMPLES = 7  # per parameter direction
+
+
+@dataclass(frozen=True)
+class AxialFit:
+    """A cylinder or cone: a point on its axis, the unit axis, the radius (cylinder) or half-angle and apex
+    (cone), and how far the face deviates from it (mm; 0 for an analytic surface)."""
+
+    kind: str
+    origin: Vector
+    axis: Vector
+    radius: Optional[float] = None
+    half_angle: Optional[float] = None
+    apex: Optional[Vector] = None
+    error: float = 0.0
+
+
+def _samples(face) -> tuple:
+    """Points and unit normals on a grid over the face's parameter range (inset from its borders)."""
+    umin, umax, vmin, vmax = face.ParameterRange
+    points, normals = [], []
+    for i in range(FIT_SAMPLES):
+        for j in range(FIT_SAMPLES):
+            u = umin + (umax - umin) * (i + 0.5) / FIT_SAMPLES
+            v = vmin + (vmax - vmin) * (j + 0.5) / FIT_SAMPLES
+            try:
+                n = face.normalAt(u, v)
+            except Part.OCCError:  # a degenerate point (a cone's apex)
+                continue
+            if n.Length < 1e-12:
+                continue
+            p = face.valueAt(u, v)
+            points.append((p.x, p.y, p.z))
+            normals.append((n.x / n.Length, n.y / n.Length, n.z / n.Length))
+    return points, normals
+
+
+def plane_fit(face) -> Optional[tuple]:
+    """(point, unit normal) when a free-form face is flat within FIT_TOLERANCE, else None."""
+    if isinstance(face.Surface, ANALYTIC_SURFACES):
+        return None
+    import numpy as np
+
+    points, normals = _samples(face)
+    if len(points) < 3:
+        return None
+    n = np.mean(np.array(normals), axis=0)
+    if np.linalg.norm(n) < 0.999:
+        return None
+    n = n / np.linalg.norm(n)
+    pts = np.array(points)
+    c = pts.mean(axis=0)
+    if np.max(np.abs((pts - c) @ n)) > FIT_TOLERANCE:
+        return None
+    return Vector(*c), Vector(*n)
+
+
+def axial_fit(face) -> Optional[AxialFit]:
+    """The cylinder or cone a face is: its own surface when analytic, else a fit within FIT_TOLERANCE."""
+    s = face.Surface
+    if isinstance(s, Part.Cylinder):
+        return AxialFit("cylinder", s.Center, unit(s.Axis), radius=s.Radius)
+    if isinstance(s, Part.Cone):
+        return AxialFit("cone", s.Apex, unit(s.Axis), half_angle=abs(s.SemiAngle), apex=s.Apex)
+    if isinstance(s, ANALYTIC_SURFACES):
+        return None
+    try:
+        return _fit_axial(face)
+    except (Part.OCCError, ValueError, ZeroDivisionError):
+        return None
+
+
+def _fit_axial(face) -> Optional[AxialFit]:
+    """Fit a surface of revolution with straight generators: every normal makes the same angle with the axis
+    (0 for a cylinder), and every normal line passes through the axis."""
+    import numpy as np
+
+    points, normals = _samples(face)
+    if len(points) < 9:
+        return None
+    P, N = np.array(points), np.array(normals)
+    centred = N - N.mean(axis=0)
+    values, vectors = np.linalg.eigh(centred.T @ centred / len(N))
+    if values[-1] < 1e-4:  # the normals hardly turn: flat, or too small a sliver to tell
+        return None
+    a = vectors[:, 0]
+    c = float(np.mean(N @ a))
+    # the point nearest every normal line lies on the axis
+    M = np.zeros((3, 3))
+    b = np.zeros(3)
+    for p, n in zip(P, N):
+        Q = np.eye(3) - np.outer(n, n)
+        M += Q
+        b += Q @ p
+    o = np.linalg.lstsq(M, b, rcond=None)[0]
+    rel = P - o
+    t = rel @ a
+    r = np.linalg.norm(rel - np.outer(t, a), axis=1)
+    if abs(c) < 1e-6:
+        radius = float(np.mean(r))
+        error = float(np.max(np.abs(r - radius)))
+        if error > FIT_TOLERANCE:
+            return None
+        return AxialFit("cylinder", Vector(*o), Vector(*a), radius=radius, error=error)
+    k, r0 = np.polyfit(t, r, 1)
+    half_angle = math.atan(abs(k))
+    error = float(np.max(np.abs(r - (k * t + r0)))) * math.cos(half_angle)
+    if error > FIT_TOLERANCE or abs(k) < 1e-9:
+        return None
+    apex = o + a * (-r0 / k)
+    return AxialFit("cone", Vector(*apex), Vector(*a), half_angle=half_angle, apex=Vector(*apex), error=error)
 
 
 def axial_interval(face, origin: Vector, axis: Vector) -> tuple:
@@ -281,11 +383,10 @@ def axial_interval(face, origin: Vector, axis: Vector) -> tuple:
     return (min(ts), max(ts))
 
 
-def _is_hole(shape, face) -> bool:
+def _is_hole(shape, face, origin: Vector, axis: Vector) -> bool:
     """True when the material lies outside the face's radius (a hole), False for a peg."""
     umin, umax, vmin, vmax = face.ParameterRange
     u, v = (umin + umax) / 2, (vmin + vmax) / 2
-    origin, axis = _axial_geometry(face.Surface)
     p = face.valueAt(u, v)
     radial = p - origin
     radial = radial - axis * radial.dot(axis)
@@ -303,9 +404,12 @@ def adjacent_chamfers(shape, face, origin: Vector, axis: Vector, interval: tuple
     found = {}
     for edge in face.Edges:
         for other in shape.ancestorsOfType(edge, Part.Face):
-            if other.isSame(face) or not isinstance(other.Surface, Part.Cone):
+            if other.isSame(face):
                 continue
-            apex, cone_axis = other.Surface.Apex, unit(other.Surface.Axis)
+            cone = axial_fit(other)
+            if cone is None or cone.kind != "cone":
+                continue
+            apex, cone_axis = cone.apex, cone.axis
             offset = apex - origin
             if not parallel(cone_axis, axis) or (offset - axis * offset.dot(axis)).Length > POSITION_TOL:
                 continue
@@ -317,12 +421,12 @@ def adjacent_chamfers(shape, face, origin: Vector, axis: Vector, interval: tuple
     return found
 
 
-def _classify_axial(shape, face, subname, surface) -> Primitive:
-    origin, axis = _axial_geometry(surface)
+def _classify_axial(shape, face, subname, fit: AxialFit) -> Primitive:
+    origin, axis = fit.origin, unit(fit.axis)
     # a canonical origin: the axis point nearest the part origin, so signatures don't depend on trimming
     origin = origin - axis * origin.dot(axis)
     lo, hi = axial_interval(face, origin, axis)
-    hole = _is_hole(shape, face)
+    hole = _is_hole(shape, face, origin, axis)
     chamfers = adjacent_chamfers(shape, face, origin, axis, (lo, hi))
     lo_point, hi_point = origin + axis * lo, origin + axis * hi
     beyond_lo = material_along(shape, lo_point, -axis)
@@ -336,13 +440,13 @@ def _classify_axial(shape, face, subname, surface) -> Primitive:
     z = -axis if open_end == "lo" else axis
     end_point = lo_point if open_end == "lo" else hi_point
     common = dict(center=origin, axis=axis, area=face.Area, extent=hi - lo, hole=hole, axial_range=(lo, hi),
-                  end_chamfers=chamfers, open_end=open_end, open_end_rule=rule)
-    if isinstance(surface, Part.Cylinder):
-        return Primitive("cylinder", subname, frame_from_z(end_point, z), radius=surface.Radius, **common)
-    semi = surface.SemiAngle
+                  end_chamfers=chamfers, open_end=open_end, open_end_rule=rule, fit_error=fit.error or None)
+    if fit.kind == "cylinder":
+        return Primitive("cylinder", subname, frame_from_z(end_point, z), radius=fit.radius, **common)
+    semi = fit.half_angle
     radii = []
     for t in (lo, hi):
-        radii.append(abs((surface.Apex - origin).dot(axis) - t) * math.tan(abs(semi)))
+        radii.append(abs((fit.apex - origin).dot(axis) - t) * math.tan(abs(semi)))
     return Primitive("cone", subname, frame_from_z(end_point, z), radii=radii, half_angle=abs(semi),
                      radius=max(radii) if max(radii) > 0 else None, **common)
 
@@ -355,8 +459,12 @@ def could_be(shape, subname: str, primitive_type: str) -> bool:
     if classes is None:
         return True
     element = get_element(shape, subname)
-    geom = getattr(element, "Surface", None) if element_kind(subname) == "Face" else getattr(element, "Curve", None)
-    return isinstance(geom, classes)
+    if element_kind(subname) == "Face":
+        geom = element.Surface
+        if not isinstance(geom, ANALYTIC_SURFACES):  # free-form: only a fit can tell
+            return primitive_type in ("plane", "cylinder", "cone")
+        return isinstance(geom, classes)
+    return isinstance(getattr(element, "Curve", None), classes)
 
 
 # --- signatures and matching ----------------------------------------------------------------------

@@ -13,6 +13,7 @@ import FreeCAD
 
 from arbench_workbench.core import frames as fr
 from arbench_workbench.core import geometry
+from arbench_workbench.core import parts as part_tree
 from arbench_workbench.core.errors import AnnotationError
 
 Vector = FreeCAD.Vector
@@ -214,7 +215,8 @@ def axial_faces(part) -> list:
     shape = geometry.local_shape(part)
     out = []
     for name in geometry.element_names(shape, "Face"):
-        if geometry.get_element(shape, name).Surface.__class__.__name__ == "Cylinder":
+        fit = geometry.axial_fit(geometry.get_element(shape, name))
+        if fit is not None and fit.kind == "cylinder":
             out.append(Side(part, name))
     return out
 
@@ -290,17 +292,8 @@ def compute(kind: str, moving_part, moving_subname: str, fixed_part, fixed_subna
 
 
 def assembly_parts(doc) -> list:
-    """The parts of the assembly: the top-level solid objects (not consumed by another shape feature)."""
-    out = []
-    for o in doc.Objects:
-        if fr.arbench_kind(o) is not None or getattr(o, "Shape", None) is None or o.Shape.isNull():
-            continue
-        if not o.Shape.Solids:
-            continue
-        consumers = [i for i in o.InList if fr.arbench_kind(i) is None and getattr(i, "Shape", None) is not None]
-        if not consumers:
-            out.append(o)
-    return out
+    """The parts of the assembly (leaf solids, links, link-array elements; never a container)."""
+    return part_tree.assembly_parts(doc)
 
 
 # --- the Task document object ---------------------------------------------------------------------

@@ -4,6 +4,7 @@ from __future__ import annotations
 import re
 
 from arbench_workbench.core import frames as fr
+from arbench_workbench.core import parts as part_tree
 from arbench_workbench.core.errors import Problem
 
 NAME_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
@@ -12,11 +13,9 @@ NAME_PATTERN = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
 def exported_parts(doc) -> list:
     """The parts the package holds, in document order: every part an ARBench frame or symmetry refers to, and
     every other visible top-level solid (the planner must see it to avoid it)."""
-    from arbench_workbench.core.tasks import assembly_parts
-
     names = {o.Part.Name for o in doc.Objects if fr.arbench_kind(o) in fr.FRAME_KINDS + ("symmetry",)
              and o.Part is not None}
-    names |= {o.Name for o in assembly_parts(doc) if getattr(o, "Visibility", True)}
+    names |= {o.Name for o in part_tree.assembly_parts(doc, visible_only=True)}
     return [o for o in doc.Objects if o.Name in names]
 
 
@@ -51,7 +50,7 @@ def validate(doc, *, refresh: bool = True) -> list:
         if len(objs) > 1:
             err(objs[1], "the name '{}' is used by {}".format(name, ", ".join(o.Name for o in objs)))
     for part in parts:
-        if part.Shape.isNull() or not part.Shape.Solids:
+        if not part_tree.has_solids(part):
             err(part, "part '{}' has no solid".format(part.Label))
         pf = fr.part_frame_of(part)
         if pf is None:

@@ -338,8 +338,7 @@ class SuggestTasksCommand(_Command):
         chosen = SuggestionsDialog(suggestions).ask()
         if not chosen:
             return
-        self.as_undo_step(doc, lambda: [_core().make_task("insert", s.moving_part, s.moving_subname, s.fixed_part,
-                                                          s.fixed_subname) for s in chosen])
+        self.as_undo_step(doc, lambda: [_core().make_suggested_task(s) for s in chosen])
 
 
 ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,

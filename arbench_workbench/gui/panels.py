@@ -284,13 +284,14 @@ class SuggestionsDialog(_Dialog):
         super().__init__("ARBench_SuggestionsDialog", "ARBench: suggested insert tasks")
         self.suggestions = list(suggestions)
         text = ("No coaxial peg/hole pairs found between parts." if not self.suggestions
-                else "Coaxial peg/hole pairs in the assembled pose. Tick the Insert tasks to create:")
+                else "One Insert task per moving part, in the assembled pose; the unambiguous ones are ticked. "
+                     "Tick the Insert tasks to create:")
         self.layout_.addWidget(QtWidgets.QLabel(text))
         self.list = QtWidgets.QListWidget()
         for s in self.suggestions:
             item = QtWidgets.QListWidgetItem(suggestion_text(s))
             item.setFlags(item.flags() | QtCore.Qt.ItemIsUserCheckable)
-            item.setCheckState(QtCore.Qt.Checked)
+            item.setCheckState(QtCore.Qt.Checked if getattr(s, "ticked", True) else QtCore.Qt.Unchecked)
             self.list.addItem(item)
         self.layout_.addWidget(self.list)
         self.resize(720, 320)

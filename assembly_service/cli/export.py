@@ -1,7 +1,8 @@
-"""`arbench export MODEL.FCStd -o DIR [--zip] [--json]`: export an annotated FreeCAD model headless.
+"""`arbench export MODEL.(FCStd|step|stp) -o DIR [--suggest] [--zip] [--json]`: export a model headless.
 
-It runs FreeCAD without a GUI (freecadcmd) on `arbench_workbench/headless_export.py`, which writes
-the package into a temporary folder; the package's `assembly.json` is then validated with the
+It runs FreeCAD without a GUI (freecadcmd) on `arbench_workbench/headless_export.py`, which imports a
+STEP file (or opens the FreeCAD model), with --suggest annotates the unambiguous suggested tasks, and
+writes the package into a temporary folder; the package's `assembly.json` is then validated with the
 pydantic models, and only a valid package is moved to DIR (or DIR.zip).
 """
 from __future__ import annotations
@@ -22,6 +23,7 @@ from assembly_service.package.models import AssemblyPackage
 
 SCRIPT = Path(__file__).resolve().parents[2] / "arbench_workbench" / "headless_export.py"
 TIMEOUT_S = 900
+MODEL_SUFFIXES = (".fcstd", ".step", ".stp")
 
 
 class ExportError(Exception):
@@ -61,9 +63,19 @@ def _install(tmp_target: Path, final: Path) -> None:
 
 def export(model: Path, out: Path, *, as_zip: bool = False) -> tuple[Path, AssemblyPackage, list[dict]]:
     """Export `model` to `out`; returns (package path, validated package, validation problems (warnings))."""
+    path, package, result = export_with_report(model, out, as_zip=as_zip)
+    return path, package, result["problems"]
+
+
+def export_with_report(model: Path, out: Path, *, as_zip: bool = False, suggest: bool = False
+                       ) -> tuple[Path, AssemblyPackage, dict]:
+    """Export `model` to `out`; returns (package path, validated package, the exporter's result: "problems"
+    (warnings), "scale" (size and units), "suggest" (the suggestion report, with --suggest))."""
     model = model.resolve()
     if not model.is_file():
         raise ExportError(f"model '{model}' does not exist")
+    if model.suffix.lower() not in MODEL_SUFFIXES:
+        raise ExportError(f"model '{model}' is not a FreeCAD (.FCStd) or STEP (.step, .stp) file")
     final = out.resolve()
     if as_zip and final.suffix != ".zip":
         final = final.with_name(final.name + ".zip")
@@ -72,7 +84,8 @@ def export(model: Path, out: Path, *, as_zip: bool = False) -> tuple[Path, Assem
         target = Path(tmp) / ("package.zip" if as_zip else "package")
         result_path = Path(tmp) / "result.json"
         env = dict(os.environ, ARBENCH_EXPORT_MODEL=str(model), ARBENCH_EXPORT_OUT=str(target),
-                   ARBENCH_EXPORT_ZIP="1" if as_zip else "0", ARBENCH_EXPORT_RESULT=str(result_path))
+                   ARBENCH_EXPORT_ZIP="1" if as_zip else "0", ARBENCH_EXPORT_SUGGEST="1" if suggest else "0",
+                   ARBENCH_EXPORT_RESULT=str(result_path))
         # run the script by path: `freecadcmd SCRIPT` would import it by module name from sys.path, where
         # a copy installed in FreeCAD's Mod folder comes first
         code = f"import runpy; runpy.run_path({str(SCRIPT)!r}, run_name='headless_export')"
@@ -91,7 +104,7 @@ def export(model: Path, out: Path, *, as_zip: bool = False) -> tuple[Path, Assem
         if target.is_dir():
             os.chmod(target, 0o755)
         _install(target, final)
-    return final, package, result["problems"]
+    return final, package, result
 
 
 def summary(package: AssemblyPackage) -> list[str]:
@@ -119,9 +132,31 @@ def summary(package: AssemblyPackage) -> list[str]:
     return lines
 
 
+def scale_lines(scale: dict | None) -> list[str]:
+    if not scale:
+        return []
+    smallest = scale.get("smallest_cylinder_mm")
+    line = (f"  size: {scale['extent_mm']:.1f} mm across, file unit {scale['file_unit']}"
+            + (f", smallest peg or hole {smallest:.2f} mm" if smallest else ""))
+    return [line] + ([f"  warning: {scale['warning']}"] if scale.get("warning") else [])
+
+
+def suggest_lines(report: dict | None) -> list[str]:
+    if not report:
+        return []
+    lines = [f"  suggest: {len(report['created'])} tasks made, {len(report['ambiguous'])} ambiguous left for you, "
+             f"{len(report['liaisons'])} other contacts as liaisons (suggest.json)"]
+    if report.get("fixed_part"):
+        lines.append(f"  fixed part: {report['fixed_part']}")
+    lines += [f"  ambiguous: {a['description']}" for a in report["ambiguous"]]
+    lines += [f"  not made: {f['suggestion']}: {f['error']}" for f in report["failed"]]
+    return lines
+
+
 def handle(args: argparse.Namespace) -> int:
     try:
-        path, package, problems = export(Path(args.model), Path(args.output), as_zip=args.zip)
+        path, package, result = export_with_report(Path(args.model), Path(args.output), as_zip=args.zip,
+                                                   suggest=args.suggest)
     except (ExportError, subprocess.TimeoutExpired) as exc:
         if args.json:
             print(json.dumps({"ok": False, "error": str(exc)}))
@@ -130,19 +165,23 @@ def handle(args: argparse.Namespace) -> int:
         return 1
     if args.json:
         print(json.dumps({"ok": True, "package": str(path), "name": package.name, "parts": len(package.parts),
+                          "part_names": [p.name for p in package.parts],
                           "frames": len(package.frames), "tasks": [t.name for t in package.tasks],
-                          "problems": problems}, indent=2))
+                          "problems": result["problems"], "scale": result.get("scale"),
+                          "suggest": result.get("suggest")}, indent=2))
     else:
         print(f"wrote {path}")
-        for p in problems:
+        for p in result["problems"]:
             print(f"  {p['severity']}: {p['object']}: {p['message']}")
-        print("\n".join(summary(package)))
+        print("\n".join(summary(package) + scale_lines(result.get("scale")) + suggest_lines(result.get("suggest"))))
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("export", help="export MODEL.FCStd -o DIR (headless FreeCAD export)")
-    p.add_argument("model", help="the annotated FreeCAD model (.FCStd)")
+    p = sub.add_parser("export", help="export MODEL.(FCStd|step|stp) -o DIR (headless FreeCAD export)")
+    p.add_argument("model", help="the FreeCAD model (.FCStd) or a STEP assembly (.step, .stp)")
+    p.add_argument("--suggest", action="store_true",
+                   help="annotate the unambiguous suggested Insert tasks; the rest goes into suggest.json")
     p.add_argument("-o", "--output", required=True, help="package folder to write (or zip with --zip)")
     p.add_argument("--zip", action="store_true", help="write DIR.zip instead of a folder")
     p.add_argument("--json", action="store_true", help="print a JSON result")

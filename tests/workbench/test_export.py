@@ -280,3 +280,16 @@ def test_parts_inside_an_app_part_container_are_placed_in_the_assembly_frame(fc,
     assert placement["wxyz"] == pytest.approx([math.cos(math.pi / 4), 0, 0, math.sin(math.pi / 4)])
     frame = doc.getObject(task.FixedFrame.Name)
     assert (frame.Placement.Base - V(100, 0, 10)).Length < 1e-9  # drawn at the hole's mouth, in the assembly
+
+
+def test_zip_and_folder_modes_follow_the_umask(fc, tmp_path):
+    doc = open_sample(fc, "peg_board")
+    old = os.umask(0o027)
+    try:
+        fc.core.export_package(doc, str(tmp_path / "pkg.zip"), as_zip=True)
+        fc.core.export_package(doc, str(tmp_path / "pkg"))
+    finally:
+        os.umask(old)
+        fc.App.closeDocument(doc.Name)
+    assert (tmp_path / "pkg.zip").stat().st_mode & 0o777 == 0o640  # not mkstemp's 0600
+    assert (tmp_path / "pkg").stat().st_mode & 0o777 == 0o750

@@ -171,9 +171,11 @@ def test_suggest_insert_tasks_finds_the_rotor_bores(fc, doc):
     assert pairs["small_rotor", "housing"].clearance == pytest.approx(0.10, abs=1e-9)
     assert pairs["big_rotor", "housing"].clearance == pytest.approx(0.08, abs=1e-9)
     assert pairs["big_rotor", "housing"].insertion_length == pytest.approx(192.0)
-    loose = fc.core.suggest_insert_tasks(doc, max_clearance=5.0)
-    assert {(s.moving_part.Name, s.fixed_part.Name, round(s.clearance, 6)) for s in loose} >= {
-        ("small_rotor", "lid", 2.0), ("big_rotor", "lid", 2.0)}
+    assert all(s.ticked for s in found)  # each rotor has one fit: unambiguous
+    loose = fc.core.suggest_fits(doc, max_clearance=5.0)  # the stubs in the lid's holes: contacts, not tasks
+    assert {(s.moving_part.Name, s.fixed_part.Name, round(s.clearance, 6), s.role) for s in loose} == {
+        ("small_rotor", "housing", 0.1, "task"), ("big_rotor", "housing", 0.08, "task"),
+        ("small_rotor", "lid", 2.0, "liaison"), ("big_rotor", "lid", 2.0, "liaison")}
     s = pairs["small_rotor", "housing"]
     task = fc.core.make_task("insert", s.moving_part, s.moving_subname, s.fixed_part, s.fixed_subname)
     assert task.Clearance == pytest.approx(0.10, abs=1e-9)
