@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+from FreeCAD import BoundBox as FreeCADBox
+
 from arbench_workbench.core import frames as fr
 from arbench_workbench.core import geometry, tasks
 from arbench_workbench.core import parts as part_tree
@@ -40,7 +42,8 @@ class Suggestion:
     ticked: bool = True
     reason: str = ""
     fit_error: float = 0.0
-    alternatives: tuple = field(default=())
+    alternatives: tuple = field(default=())  # the fixed parts of the mover's other fits
+    direction: tuple = field(default=())  # where the mover travels, global unit vector
 
     def describe(self) -> str:
         onto = "onto" if self.hole_on == "moving" else "into"
@@ -110,13 +113,15 @@ def _movers(peg_part, hole_part, fixed: set, volume: dict) -> list:
     return sorted(options, key=lambda o: volume[o[0].Name])
 
 
-def _fit(peg_group, hole_group, fixed, volume, tolerances, max_clearance, existing_faces):
+def _fit(peg_group, hole_group, fixed, volume, tolerances, max_clearance, existing_faces, hole_may_move=True):
     """The fit between two features as a Suggestion (role still "task"), or None when they don't fit."""
     peg, hole = peg_group[0], hole_group[0]
     if any(frozenset(((p.part.Name, p.subname), (h.part.Name, h.subname))) in existing_faces
             for p in peg_group for h in hole_group):
         return None
     for mover, hole_on in _movers(peg.part, hole.part, fixed, volume):
+        if hole_on == "moving" and not hole_may_move:
+            continue
         moving, other = (peg, hole) if hole_on == "fixed" else (hole, peg)
         try:
             v = tasks.insert_parameters(moving, other, **tolerances)
@@ -126,8 +131,34 @@ def _fit(peg_group, hole_group, fixed, volume, tolerances, max_clearance, existi
             return None
         error = max(peg.prim.fit_error or 0.0, hole.prim.fit_error or 0.0)
         return Suggestion(moving.part, moving.subname, other.part, other.subname, v["Clearance"], v["PegDiameter"],
-                          v["HoleDiameter"], v["InsertionLength"], hole_on=v.get("HoleOn", hole_on), fit_error=error)
+                          v["HoleDiameter"], v["InsertionLength"], hole_on=v.get("HoleOn", hole_on), fit_error=error,
+                          direction=tuple(v["AssemblyDirection"]))
     return None
+
+
+def _blocked(s: Suggestion, static: list, partners: set) -> bool:
+    """A part slid onto a peg (hole on the mover) that cannot get there: on its way back along the peg it runs
+    into a part that never moves and that it has no fit with (a washer under a bolt head, on the plates)."""
+    box = part_tree.global_shape(s.moving_part).BoundBox
+    d = geometry.unit(geometry.Vector(*s.direction)) * -1.0
+    reach = max(b.DiagonalLength for b in [box] + [part_tree.global_shape(p).BoundBox for p in static]) * 2
+    step = max(min(box.XLength, box.YLength, box.ZLength) / 2, 1e-3)
+    others = []
+    for p in static:
+        if p == s.moving_part or p == s.fixed_part or p.Name in partners:
+            continue
+        b = FreeCADBox(part_tree.global_shape(p).BoundBox)
+        b.enlarge(-tasks.DISTANCE_TOLERANCE)
+        others.append(b)
+    travelled = 0.0
+    while travelled <= reach:
+        moved = FreeCADBox(box)
+        moved.move(d * travelled)
+        moved.enlarge(-tasks.DISTANCE_TOLERANCE)
+        if any(moved.intersect(b) for b in others):
+            return True
+        travelled += step
+    return False
 
 
 def suggest_fits(doc, *, angular_tolerance: float = tasks.ANGULAR_TOLERANCE,
@@ -154,6 +185,18 @@ def suggest_fits(doc, *, angular_tolerance: float = tasks.ANGULAR_TOLERANCE,
                     found = _fit(pg, hg, fixed, volume, tolerances, max_clearance, existing_faces)
                     if found is not None:
                         fits.append(found)
+    static = [p for p in parts if p.Name not in {s.moving_part.Name for s in fits}]
+    partners: dict = {}
+    for s in fits:
+        partners.setdefault(s.moving_part.Name, set()).add(s.fixed_part.Name)
+        partners.setdefault(s.fixed_part.Name, set()).add(s.moving_part.Name)
+    for i, s in enumerate(fits):
+        if s.hole_on == "moving" and _blocked(s, static, partners[s.moving_part.Name]):
+            peg_group = next(g for g in feats[s.fixed_part.Name] if s.fixed_subname in [x.subname for x in g])
+            hole_group = next(g for g in feats[s.moving_part.Name] if s.moving_subname in [x.subname for x in g])
+            fits[i] = _fit(peg_group, hole_group, fixed, volume, tolerances, max_clearance, existing_faces,
+                           hole_may_move=False)
+    fits = [s for s in fits if s is not None]
     out = []
     by_mover: dict = {}
     for s in fits:
@@ -171,8 +214,10 @@ def suggest_fits(doc, *, angular_tolerance: float = tasks.ANGULAR_TOLERANCE,
                   else "")
         out.append(replace(best, ticked=not close, reason=reason,
                            alternatives=tuple(fr.object_name(s.fixed_part) for s in rest)))
+        best = out[-1]
         out += [replace(s, role="liaison", ticked=False,
-                        reason="'{}' goes into '{}'".format(best.moving_part.Label, best.fixed_part.Label))
+                        reason="'{}' goes {} '{}'".format(best.moving_part.Label, "onto" if best.hole_on == "moving"
+                                                          else "into", best.fixed_part.Label))
                 for s in rest]
     out.sort(key=lambda s: (s.role != "task", s.clearance, s.moving_part.Name, s.moving_subname))
     return out

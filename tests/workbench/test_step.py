@@ -87,12 +87,14 @@ def test_suggest_offers_one_pair_per_physical_fit_and_one_task_per_bolt(fc, impo
     fits = fc.core.suggest_fits(doc)
     pairs = [(s.moving_part.Label, s.fixed_part.Label) for s in fits]
     assert len(pairs) == len(set(pairs)), pairs  # split half-cylinders are one feature: no pair twice
-    tasks = {s.moving_part.Label: s for s in fits if s.role == "task"}
-    assert {k: (v.fixed_part.Label, v.ticked) for k, v in tasks.items() if k.startswith("BOLT")} == {
-        "BOLT": ("PLATE", True), "BOLT_2": ("PLATE", True)}  # the longest fit of the stack it passes through
-    for bolt in ("BOLT", "BOLT_2"):
-        contacts = {s.fixed_part.Label for s in fits if bolt in (s.moving_part.Label, s.fixed_part.Label)}
-        assert {"PLATE", "BRACKET"} <= contacts and len(contacts) == 5  # plate, bracket, two washers, its nut
+    tasks = {s.moving_part.Label: (s.fixed_part.Label, s.hole_on, s.ticked) for s in fits if s.role == "task"}
+    assert tasks == {  # a bolt into the longest fit of the stack it passes through; a nut, a washer onto its end
+        "BOLT": ("PLATE", "fixed", True), "BOLT_2": ("PLATE", "fixed", True),
+        "NUT": ("BOLT", "moving", True), "NUT_2": ("BOLT_2", "moving", True),
+        "WASHER_3": ("BOLT", "moving", True), "WASHER_4": ("BOLT_2", "moving", True)}
+    liaisons = {(s.moving_part.Label, s.fixed_part.Label) for s in fits if s.role == "liaison"}
+    # the washers under the heads cannot get onto the bolts past the plates: the bolts go through them
+    assert liaisons == {("BOLT", "BRACKET"), ("BOLT_2", "BRACKET"), ("BOLT", "WASHER"), ("BOLT_2", "WASHER_2")}
     assert all(not s.ticked for s in fits if s.role == "liaison")
     for s in fits:
         assert s.fit_error < 1e-6  # B-spline or not, these are cylinders
@@ -194,8 +196,11 @@ def test_arbench_export_step_with_suggest_writes_a_package_the_planner_plans(fre
     assert result["scale"]["file_unit"] == "mm" and result["scale"]["warning"] == ""
     report = json.loads((out / "suggest.json").read_text())
     assert report == result["suggest"] and report["fixed_part"] == "BRACKET"
-    assert {"insert_BOLT", "insert_BOLT_2"} <= set(report["created"]) and report["failed"] == []
-    assert {(x["moving_part"], x["fixed_part"]) for x in report["liaisons"]} >= {("BOLT", "BRACKET"), ("BOLT_2", "BRACKET")}
+    assert sorted(report["created"]) == sorted("insert_" + p for p in cad_models.EXPECTED_PARTS
+                                               if p not in ("PLATE", "BRACKET", "WASHER", "WASHER_2"))
+    assert report["failed"] == [] and report["ambiguous"] == []
+    assert {(x["moving_part"], x["fixed_part"]) for x in report["liaisons"]} == {
+        ("BOLT", "BRACKET"), ("BOLT_2", "BRACKET"), ("BOLT", "WASHER"), ("BOLT_2", "WASHER_2")}
     pkg, plan = _plan(out)
     assert sorted(plan.sequence) == sorted(report["created"])
     assert pkg.source.model == "bolted_nurbs.step"
