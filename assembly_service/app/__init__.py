@@ -21,16 +21,22 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings.from_env()
     settings.check_bind()
     services = Services.start(settings)
+    from assembly_service.execution.runs import ExecutionRuns  # noqa: PLC0415  (it imports the planner and skills)
+
+    executions = ExecutionRuns(services)
+    executions.mark_interrupted()  # a service that died left them running
 
     @asynccontextmanager
     async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
         yield
+        executions.close()
         services.close()
 
     app = FastAPI(title="arbench assembly planner", version=API_VERSION, lifespan=lifespan,
                   description="Assembly packages in; liaison and precedence graphs, sequences and "
                               "composed-skill plans out. Errors are RFC 9457 problem details.")
     app.state.services = services
+    app.state.executions = executions
     problems.install(app)
     app.include_router(health.router)
     secured = [Depends(require_token)]
@@ -42,9 +48,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
 
 def _planning_routers() -> list[Any]:
-    from assembly_service.app.routers import events, graphs, plans  # noqa: PLC0415  (they import the planner)
+    from assembly_service.app.routers import events, executions, graphs, plans  # noqa: PLC0415  (the planner)
 
-    return [graphs.router, events.router, plans.router]
+    return [graphs.router, events.router, plans.router, executions.router]
 
 
 def _openapi(app: FastAPI) -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""The tables: assemblies, the content-addressed meshes they use, and their plans."""
+"""The tables: assemblies, the content-addressed meshes they use, their plans, and the plans' executions."""
 from __future__ import annotations
 
 from datetime import datetime, timezone
@@ -88,3 +88,17 @@ class PlanRow(Base):
     plan: Mapped[dict[str, Any]] = mapped_column(JSON)
 
     assembly: Mapped[AssemblyRow] = relationship(back_populates="plans")
+
+
+class ExecutionRow(Base):
+    """One execution of a plan; its records are JSON lines in the data folder (`log`, relative to it)."""
+
+    __tablename__ = "executions"
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    plan_id: Mapped[str] = mapped_column(ForeignKey("plans.id", ondelete="CASCADE"), index=True)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    status: Mapped[str] = mapped_column(String(16), index=True)
+    request: Mapped[dict[str, Any]] = mapped_column(JSON)
+    tasks: Mapped[list[Any]] = mapped_column(JSON)
+    log: Mapped[str] = mapped_column(String(256))

@@ -45,7 +45,10 @@ def _framed(T: np.ndarray) -> FramedPose:
     return FramedPose(**Pose.from_matrix(T).model_dump(), relative_to=WORLD_FRAME)
 
 
-def world_model(pkg: AssemblyPackage, cell: CellConfig, mesh_root: str | Path | None) -> WorldModel:
+def world_model(pkg: AssemblyPackage, cell: CellConfig, mesh_root: str | Path | None,
+                mesh_paths: dict[str, str] | None = None) -> WorldModel:
+    """`mesh_root` is the package folder its relative mesh paths resolve against; `mesh_paths` (part -> file)
+    overrides them (the service's content-addressed store)."""
     frames = cell_frames(cell)
     T_wa = frames[ASSEMBLY_FRAME]
     by_part: dict[str, list[WorldFrame]] = {}
@@ -68,7 +71,7 @@ def world_model(pkg: AssemblyPackage, cell: CellConfig, mesh_root: str | Path | 
             taken = {f.name for f in pkg.frames} | {q.name for q in pkg.parts}
             own += [WorldFrame(name=t.stand_frame, role="feature", pose=Pose.from_matrix(T_inv @ frames[t.stand_frame]))
                     for t in cell.tools if t.stand_frame not in taken]
-        parts.append(WorldPart(name=p.name, mesh=p.mesh, pose=_framed(T), fixed=p.fixed, mass=p.mass,
+        parts.append(WorldPart(name=p.name, mesh=(mesh_paths or {}).get(p.name, p.mesh), pose=_framed(T), fixed=p.fixed, mass=p.mass,
                                material=p.material.name if p.material else None,
                                symmetry_frame=p.symmetry.frame if p.symmetry else None, frames=own))
     return WorldModel(mesh_root=None if mesh_root is None else str(mesh_root), robot_base=_framed(frames[cell.robot.base_frame]),

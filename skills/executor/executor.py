@@ -25,6 +25,7 @@ from skills.executor.simulation import CellSim, build_sim
 from skills.world import Pose, WorldModel, matrix_to_wxyz
 
 SAMPLE_PERIOD = 0.02  # s of sim time: 50 Hz samples
+LOCATE_VIEWS = 8      # camera views averaged when a part is re-localised
 
 
 @dataclass
@@ -72,6 +73,7 @@ class Recovery:
     start_state: str
     kind: str   # retry_adjusted | alternative_skill | relocalise | ...
     why: str
+    locate: list[str] = field(default_factory=list)  # parts to localise with the camera before the retry
 
 
 RecoverFn = Callable[[Failure], Recovery | None]
@@ -130,6 +132,10 @@ class Executor:
         self._n = 0
         self.status = "queued"
 
+    def plan_outcomes(self) -> list[TaskOutcome]:
+        """The outcomes of the plan's tasks (a tool change before a task is part of that task's story)."""
+        return [o for o, t in zip(self.outcomes, self.tasks) if t.scored]
+
     # -- the run -----------------------------------------------------------------------------------
     def run(self) -> list[TaskOutcome]:
         self._status("running")
@@ -184,7 +190,9 @@ class Executor:
                 break
             rec.machine.check_frames(self.belief.frame_names())
             self._event("recovery", attempt=attempt + 1, kind=rec.kind, why=rec.why, composed_skill=rec.machine.name,
-                        start_state=rec.start_state)
+                        start_state=rec.start_state, locate=rec.locate)
+            for part in rec.locate:
+                self._relocalise(part)
             machine, start, why, kind = rec.machine, rec.start_state, rec.why, rec.kind
         outcome.status, outcome.duration_s = "failed", round(self.sim.t - t0, 6)
         return False
@@ -255,6 +263,17 @@ class Executor:
             self._event("parameter_set", target_state=a.state, parameter=a.parameter, value=value)
         else:
             self._event("log", message=a.message)
+
+    def _relocalise(self, part: str, views: int = LOCATE_VIEWS) -> None:
+        """The camera's mean estimate of `part` over a few views becomes the belief of where it is."""
+        before = self.runner.belief.part_pose[part].copy()
+        views_T = [self.runner.locate(part) for _ in range(views)]
+        T = np.mean(views_T, axis=0)
+        U, _, Vt = np.linalg.svd(T[:3, :3])
+        T[:3, :3] = U @ Vt  # the nearest rotation to the mean
+        self.runner.belief.locate(part, T)
+        self._event("relocalised", part=part, views=views, moved_m=round(float(np.linalg.norm(T[:3, 3] - before[:3, 3])), 7),
+                    estimate=_pose_json(T))
 
     # -- per step: pause, pace, abort, samples ---------------------------------------------------------
     def _on_step(self, skill) -> bool:
