@@ -1,4 +1,4 @@
-"""`arbench demo`, the main job, end to end: FreeCAD export, planner over HTTP, execution in the simulator."""
+"""`arbench demo`, the main job, end to end: FreeCAD export, planner over HTTP, the plan's machines executed."""
 from __future__ import annotations
 
 import csv
@@ -7,7 +7,7 @@ import json
 from assembly_service.cli import main
 
 
-def test_demo_exports_plans_and_inserts_both_rotors(freecadcmd, tmp_path, capsys):
+def test_demo_exports_plans_and_executes_every_task(freecadcmd, tmp_path, capsys):
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
@@ -20,17 +20,20 @@ def test_demo_exports_plans_and_inserts_both_rotors(freecadcmd, tmp_path, capsys
     assert {(e["before"], e["after"]) for e in result["precedence"]} == {
         ("insert_littlerotor", "place_lid"), ("insert_bigrotor", "place_lid")}
 
+    assert result["status"] == "succeeded"
     runs = {r["task"]: r for r in result["execution"]}
+    assert set(runs) == set(seq)
+    for task, run in runs.items():  # every task runs its plan machine to its final state, place_lid included
+        assert run["status"] == "succeeded" and run["state"] == "done", run
+        assert run["pose_error"]["position_m"] < 1e-3, run
     for task, force in (("insert_littlerotor", -31.1), ("insert_bigrotor", -33.5)):
-        run = runs[task]
-        assert run["ok"], run
-        assert [s["skill"] for s in run["skills"]][-3:] == ["cylinder_insert", "open_gripper", "retract"]
-        assert abs(run["insertion_force_setpoint"] - force) <= 0.03 * abs(force)  # fuzzy, Table II within 3 %
-        assert run["depth"] > 0.18
-        with open(run["trace_csv"]) as fh:
-            rows = list(csv.DictReader(fh))
-        assert len(rows) > 100
-        assert abs(float(rows[-1]["depth"]) - run["depth"]) < 1e-5
-        assert (out / f"{task}_force.png").stat().st_size > 10_000
-    assert runs["place_lid"]["executed"] is False
+        assert runs[task]["composed_skill"] == "grasp_and_insert"
+        assert abs(runs[task]["setpoint_n"] - force) <= 0.03 * abs(force)  # fuzzy, Table II within 3 %
+    assert runs["place_lid"]["composed_skill"] == "grasp_and_place"
+    with open(result["traces_csv"]) as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) > 1000 and {r["task"] for r in rows} == set(seq)
+    assert (out / "force_plot.png").stat().st_size > 10_000
+    events = [json.loads(line) for line in (out / "events.jsonl").read_text().splitlines()]
+    assert sum(e.get("event") == "task_succeeded" for e in events) == 3
     assert json.loads((out / "demo.json").read_text())["sequence"] == seq

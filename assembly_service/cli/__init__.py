@@ -14,6 +14,8 @@ COMMAND_MODULES = (
     "install_workbench",
     "serve",
     "plan",
+    "execute",
+    "skills",
     "infer",
     "fuzzy",
     "demo",

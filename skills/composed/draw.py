@@ -11,7 +11,7 @@ from html import escape
 from skills.composed.registry import ATOMIC_SKILLS
 from skills.composed.spec import ComposedSkillSpec
 
-BOX_W, BOX_H, ROW, ERR_X, LEFT = 260, 46, 78, 640, 150
+BOX_W, BOX_H, ROW, ERR_X, LEFT = 260, 46, 78, 700, 150
 FONT = "font-family='DejaVu Sans, sans-serif'"
 
 
@@ -57,13 +57,15 @@ def draw_svg(spec: ComposedSkillSpec, title: str | None = None) -> str:
         rest = [e for e in ATOMIC_SKILLS[s.skill].failures if e not in handled]
         if rest:
             edges.append((s.name, s.on_failure, "on failure: " + ", ".join(rest), True))
+    fanned: dict[str, int] = {}
     for a, b, label, to_error in edges:
         (x1, y1), (x2, y2) = pos[a], pos[b]
         colour = "#b22" if to_error else "#333"
         if to_error:
-            sx, sy, ex, ey = x1 + BOX_W, y1 + BOX_H / 2, x2, y2 + BOX_H / 2
-            path = f"M{sx},{sy} L{ex},{ey}"
-            lx, ly = (sx + ex) / 2, (sy + ey) / 2 - 4
+            k = fanned[a] = fanned.get(a, -1) + 1  # the edges leaving one state fan out, labelled at their start
+            sx, sy, ex, ey = x1 + BOX_W, y1 + 8 + 12 * k, x2, y2 + BOX_H / 2
+            path = f"M{sx},{sy} L{sx + 14},{sy} L{ex},{ey}"
+            lx, ly = sx + 16, sy - 2
         elif y2 > y1:
             sx, sy, ex, ey = x1 + BOX_W / 2, y1 + BOX_H, x2 + BOX_W / 2, y2
             path = f"M{sx},{sy} L{ex},{ey}"
