@@ -13,7 +13,7 @@ from assembly_service.app import create_app
 from assembly_service.settings import Settings
 from tests.service.packages import Package, stack_package
 
-TABLES = ("plans", "assembly_meshes", "assemblies", "meshes")
+TABLES = ("executions", "plans", "assembly_meshes", "assemblies", "meshes")
 
 
 @pytest.fixture(scope="session")

@@ -25,7 +25,7 @@ def test_migrations_create_exactly_the_models(db):
     with db.engine.connect() as conn:
         diff = compare_metadata(MigrationContext.configure(conn), Base.metadata)
         assert diff == []
-        assert conn.execute(text("SELECT version_num FROM alembic_version")).scalar() == "0001"
+        assert conn.execute(text("SELECT version_num FROM alembic_version")).scalar() == "0002"  # 0002: executions
     assert set(inspect(db.engine).get_table_names()) >= {"assemblies", "meshes", "assembly_meshes", "plans"}
 
 

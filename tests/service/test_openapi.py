@@ -19,7 +19,11 @@ def test_routes_are_the_designed_ones(client):
     assert paths == {"/healthz", "/v1/assemblies", "/v1/assemblies/{assembly_id}",
                      "/v1/assemblies/{assembly_id}/liaison-graph", "/v1/assemblies/{assembly_id}/precedence-graph",
                      "/v1/assemblies/{assembly_id}/precedence-graph/events",
-                     "/v1/assemblies/{assembly_id}/plans", "/v1/plans/{plan_id}", "/v1/plans/{plan_id}/skills/{task}"}
+                     "/v1/assemblies/{assembly_id}/plans", "/v1/plans/{plan_id}", "/v1/plans/{plan_id}/skills/{task}",
+                     "/v1/plans/{plan_id}/tasks/{task}/diagram.svg", "/v1/plans/{plan_id}/executions",
+                     "/v1/executions/{execution_id}", "/v1/executions/{execution_id}/events",
+                     "/v1/executions/{execution_id}/traces", "/v1/executions/{execution_id}/force-plot.png",
+                     *(f"/v1/executions/{{execution_id}}/{c}" for c in ("pause", "resume", "step", "abort"))}
 
 
 def test_every_body_schema_is_named(client):
@@ -56,3 +60,4 @@ def test_created_resources_document_their_location(client):
     upload = paths["/v1/assemblies"]["post"]["responses"]
     assert "Location" in upload["201"]["headers"] and "Location" in upload["200"]["headers"]
     assert "Location" in paths["/v1/assemblies/{assembly_id}/plans"]["post"]["responses"]["201"]["headers"]
+    assert "Location" in paths["/v1/plans/{plan_id}/executions"]["post"]["responses"]["202"]["headers"]

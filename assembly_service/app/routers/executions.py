@@ -64,6 +64,15 @@ class ExecutionResource(ApiModel):
     links: dict[str, str]
 
 
+class TraceTable(ApiModel):
+    columns: list[str]
+    rows: list[dict[str, Any]] = Field(description="one per 50 Hz sample: t, task, state, held, gripper_width, q1..q7, "
+                                                    "fx..tz (task frame), fz_setpoint")
+
+
+STRING = {"schema": {"type": "string"}}
+
+
 class TraceFormat(str, Enum):
     csv = "csv"
     json = "json"
@@ -171,7 +180,7 @@ def _next_batch(runs: ExecutionRuns, eid: str, seq: int, limit: int = 500) -> li
     return out
 
 
-@router.get("/v1/executions/{execution_id}/traces", responses={200: {"content": {"text/csv": {}, "application/json": {}}},
+@router.get("/v1/executions/{execution_id}/traces", response_class=Response, responses={200: {"model": TraceTable, "content": {"text/csv": STRING}},
                                                                **responses(401, 404, 422, 500)},
             summary="Joint and F/T traces at 50 Hz of sim time, as CSV or JSON")
 def execution_traces(format: TraceFormat = TraceFormat.csv, row: ExecutionRow = Depends(get_execution_row),
@@ -182,14 +191,14 @@ def execution_traces(format: TraceFormat = TraceFormat.csv, row: ExecutionRow = 
     return Response(traces.to_csv(table), media_type="text/csv")
 
 
-@router.get("/v1/executions/{execution_id}/force-plot.png", responses={200: {"content": {"image/png": {}}},
+@router.get("/v1/executions/{execution_id}/force-plot.png", response_class=Response, responses={200: {"content": {"image/png": STRING}},
                                                                        **responses(401, 404, 500)},
             summary="Force along the task axis and insertion velocity of each insertion (paper 4, Fig. 7)")
 def force_plot(row: ExecutionRow = Depends(get_execution_row), runs: ExecutionRuns = Depends(get_runs)) -> Response:
     return Response(traces.force_plot_png(list(runs.records(row.id, 0, timeout=0))), media_type="image/png")
 
 
-@router.get("/v1/plans/{plan_id}/tasks/{task}/diagram.svg", responses={200: {"content": {"image/svg+xml": {}}},
+@router.get("/v1/plans/{plan_id}/tasks/{task}/diagram.svg", response_class=Response, responses={200: {"content": {"image/svg+xml": STRING}},
                                                                       **responses(401, 404, 500)},
             summary="The task's composed-skill state machine, drawn")
 def diagram(task: str, plan_row: PlanRow = Depends(get_plan_row)) -> Response:
