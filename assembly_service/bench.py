@@ -6,6 +6,8 @@
   database (compressor_direct_ms).
 - compressor_warm_ms: the same requests again on the same app (the upload is then a duplicate, the
   graph is stored), median of WARM_RUNS.
+- belt_drive_cold_ms: the same cold round for the 15-part belt drive (14 tasks, support edges, holes
+  on moving parts); baseline: belt_drive_direct_ms, in-process (median of COLD_RUNS each).
 - precedence_30_s / precedence_100_s: the generated plate-and-pin stack, with the AABB broad phase;
   baselines: the same sweep on all pairs, no broad phase (precedence_*_all_pairs_s).
 - collision_queries_100 (and _all_pairs): narrow-phase python-fcl queries for the 100-part stack.
@@ -32,6 +34,7 @@ from assembly_service.planning.precedence import SWEEP_MARGIN, sweep_tolerance
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 COMPRESSOR = REPO_ROOT / "cad_samples" / "compressor" / "package"
+BELT_DRIVE = REPO_ROOT / "cad_samples" / "belt_drive" / "package"
 SAMPLE_STEP = 1e-3  # m
 COLD_RUNS = 3
 WARM_RUNS = 10
@@ -73,17 +76,29 @@ async def _service_runs(app: Any, body: bytes, warm_runs: int) -> tuple[float, l
 
 def compressor_figures(log: Callable[[str], None], *, cold_runs: int = COLD_RUNS,
                        warm_runs: int = WARM_RUNS) -> dict[str, Any]:
+    return sample_figures("compressor", COMPRESSOR, log, cold_runs=cold_runs, warm_runs=warm_runs,
+                          direct_runs=warm_runs)
+
+
+def belt_drive_figures(log: Callable[[str], None], *, cold_runs: int = COLD_RUNS) -> dict[str, Any]:
+    out = sample_figures("belt_drive", BELT_DRIVE, log, cold_runs=cold_runs, warm_runs=0, direct_runs=cold_runs)
+    return {k: v for k, v in out.items() if k != "service_start_ms"}
+
+
+def sample_figures(name: str, folder: Path, log: Callable[[str], None], *, cold_runs: int, warm_runs: int,
+                   direct_runs: int) -> dict[str, Any]:
+    """`<name>_cold_ms` (+ runs), `<name>_warm_ms` (with warm_runs), `<name>_direct_ms`, `service_start_ms`."""
     from assembly_service.app import create_app  # noqa: PLC0415
     from assembly_service.settings import Settings  # noqa: PLC0415
 
-    body = _zip_dir(COMPRESSOR)
+    body = _zip_dir(folder)
     direct = []
-    for _ in range(warm_runs):
+    for _ in range(direct_runs):
         t0 = time.perf_counter()
-        pkg, meshes = load_package_dir(COMPRESSOR)
+        pkg, meshes = load_package_dir(folder)
         make_plan(pkg, meshes, precedence_graph(pkg, meshes))
         direct.append((time.perf_counter() - t0) * 1e3)
-    log(f"compressor in-process load+precedence+plan: median {statistics.median(direct):.1f} ms")
+    log(f"{name} in-process load+precedence+plan: median {statistics.median(direct):.1f} ms")
     cold, warm, start = [], [], []
     for i in range(cold_runs):
         _clear_planner_caches()
@@ -97,13 +112,13 @@ def compressor_figures(log: Callable[[str], None], *, cold_runs: int = COLD_RUNS
                 app.state.services.close()
         cold.append(c)
         warm += w
-        log(f"compressor cold run {i + 1}: {c:.1f} ms (app start {start[-1]:.0f} ms, not counted)")
-    log(f"compressor warm: median {statistics.median(warm):.1f} ms over {len(warm)}")
-    return {"compressor_cold_ms": round(statistics.median(cold), 2),
-            "compressor_warm_ms": round(statistics.median(warm), 2),
-            "compressor_direct_ms": round(statistics.median(direct), 2),
-            "compressor_cold_runs_ms": [round(c, 2) for c in cold],
-            "service_start_ms": round(statistics.median(start), 1)}
+        log(f"{name} cold run {i + 1}: {c:.1f} ms (app start {start[-1]:.0f} ms, not counted)")
+    out = {f"{name}_cold_ms": round(statistics.median(cold), 2)}
+    if warm:
+        log(f"{name} warm: median {statistics.median(warm):.1f} ms over {len(warm)}")
+        out[f"{name}_warm_ms"] = round(statistics.median(warm), 2)
+    return {**out, f"{name}_direct_ms": round(statistics.median(direct), 2),
+            f"{name}_cold_runs_ms": [round(c, 2) for c in cold], "service_start_ms": round(statistics.median(start), 1)}
 
 
 def _clear_planner_caches() -> None:
@@ -176,4 +191,5 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     figures.update(sampled_figures(30, log))
     figures.update(precedence_figures(100, log))
     figures.update(compressor_figures(log))
+    figures.update(belt_drive_figures(log))
     return figures

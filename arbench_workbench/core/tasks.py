@@ -134,6 +134,10 @@ def _direction(peg: Side, hole: Side) -> Vector:
         return geometry.unit(-mouth_out)
     if peg.prim.open_end_rule == "material":  # so does a peg with a head or a shoulder
         return geometry.unit(tip_out)
+    if hole.prim.open_end_rule == "chamfer":  # a through hole's lead-in chamfer is its mouth
+        return geometry.unit(-mouth_out)
+    if peg.prim.open_end_rule == "chamfer":  # a hollow peg's (a bushing's) lead-in chamfer is its tip
+        return geometry.unit(tip_out)
     # a through hole and a plain pin: the pin sticks out on the side it came from
     u = geometry.unit(hole.axis)
     p_lo, p_hi = peg.interval_along(hole.origin, u)

@@ -5,9 +5,10 @@ start) through the fixed parts of the tasks done so far. A placed part needs hol
 would take it off its place:
 - a part resting on its seat (seat normal within `MAX_SEAT_TILT` of "up") stays (`held_by: seat`);
 - a screwed part is held by its thread (`thread`);
-- a part in a fit, an insert or a place guided with at most `FIT_CLEARANCE` of lateral play, can only
-  leave along its removal direction, so it stays unless that direction is within `MAX_SEAT_TILT` of
-  "down" (`fit`);
+- an inserted part, in its fit, can only leave along its removal direction, so it stays unless that
+  direction is within `MAX_SEAT_TILT` of "down" (`fit`). A place task is never a fit: the pins or holes
+  that guide it (its `lateral_clearance`) may belong to parts placed later (the belt drive's motor is
+  guided by the pulley on its shaft), so they do not hold it when it is placed;
 - any other part needs holding (`nothing`). When its removal direction is within `MAX_SEAT_TILT` of
   "down" (it hangs under its seat, or drops out of a fit), a part placed later that blocks that removal
   traps it, and from then on it no longer needs holding. On a wall it would slide along the wall, which
@@ -30,7 +31,6 @@ from assembly_service.planning.geometry import pose_matrix
 from assembly_service.planning.precedence import PrecedenceGraph
 
 MAX_SEAT_TILT = math.radians(45.0)
-FIT_CLEARANCE = 1e-3  # m: a place guided with at most this lateral play is held sideways like a fit
 
 
 class PartStability(Model):
@@ -78,13 +78,11 @@ def _held_by(task: Task, up: np.ndarray) -> tuple[str, float, bool]:
     seat = np.asarray(p.seat_normal, dtype=float) if isinstance(p, PlaceParameters) else removal
     tilt = _angle(seat, up)
     drops = _angle(removal, -up) <= MAX_SEAT_TILT
-    fit = task.type == "insert" or (isinstance(p, PlaceParameters) and p.lateral_clearance is not None
-                                    and p.lateral_clearance <= FIT_CLEARANCE)
     if tilt <= MAX_SEAT_TILT:
         return "seat", tilt, drops
     if task.type == "screw":
         return "thread", tilt, drops
-    if fit and not drops:
+    if task.type == "insert" and not drops:
         return "fit", tilt, drops
     return "nothing", tilt, drops
 

@@ -33,3 +33,13 @@ def compressor(compressor_dir):
 @pytest.fixture(scope="session")
 def peg_board(peg_board_dir):
     return load_package_dir(peg_board_dir)
+
+
+@pytest.fixture(scope="session")
+def belt_drive_dir(repo_root) -> Path:
+    return _sample("belt_drive", repo_root)
+
+
+@pytest.fixture(scope="session")
+def belt_drive(belt_drive_dir):
+    return load_package_dir(belt_drive_dir)

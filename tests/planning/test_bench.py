@@ -26,3 +26,12 @@ def test_sampled_baseline_finds_the_same_graph():
     out = bench.sampled_figures(7, lambda _line: None)
     assert out["precedence_7_sampled_matches_truth"] is True
     assert out["collision_queries_7_sampled"] > 100
+
+
+def test_belt_drive_figures_go_through_the_asgi_app(belt_drive_dir, monkeypatch):
+    monkeypatch.setattr(bench, "BELT_DRIVE", belt_drive_dir)
+    lines: list[str] = []
+    out = bench.belt_drive_figures(lines.append, cold_runs=1)
+    assert set(out) == {"belt_drive_cold_ms", "belt_drive_direct_ms", "belt_drive_cold_runs_ms"}
+    assert out["belt_drive_cold_ms"] > 0 and out["belt_drive_direct_ms"] > 0
+    assert any("belt_drive cold run 1" in line for line in lines)

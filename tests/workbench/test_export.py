@@ -14,7 +14,7 @@ import pytest
 
 from tests.workbench.conftest import REPO, SAMPLES, open_sample
 
-SAMPLE_NAMES = ("compressor", "peg_board")
+SAMPLE_NAMES = ("compressor", "peg_board", "belt_drive")
 
 
 def _files(root: Path) -> dict:

@@ -58,3 +58,19 @@ def test_two_pegs_are_still_refused(fc, shaft_and_pulley):
     doc, shaft, pulley = shaft_and_pulley
     with pytest.raises(fc.core.AnnotationError, match="is a peg, not a cylindrical hole face"):
         fc.core.make_task("insert", shaft, _cyl(fc, shaft, 5.0), pulley, _cyl(fc, pulley, 20.0))
+
+
+def test_a_pulley_onto_a_hollow_bushing_goes_on_from_its_chamfered_end(fc, doc):
+    # A bushing has no material on its axis, so only its lead-in chamfer says which end is its tip.
+    V, Part = fc.V, fc.Part
+    tube = Part.makeCylinder(6, 22).fuse(Part.makeCylinder(10, 2, V(0, 0, -2))).cut(Part.makeCylinder(4, 24, V(0, 0, -2)))
+    tube = tube.removeSplitter()
+    top = [e for e in tube.Edges if isinstance(e.Curve, Part.Circle) and abs(e.Curve.Center.z - 22) < 1e-9
+           and abs(e.Curve.Radius - 6) < 1e-9]
+    bushing = add_part(fc, doc, "bushing", tube.makeChamfer(0.5, top))
+    pulley = add_part(fc, doc, "pulley", Part.makeCylinder(20, 18).cut(Part.makeCylinder(6.025, 18)),
+                      fc.App.Placement(V(0, 0, 1), fc.App.Rotation()))  # below the tube's middle
+    task = fc.core.make_task("insert", pulley, _cyl(fc, pulley, 6.025), bushing, _cyl(fc, bushing, 6.0))
+    assert task.HoleOn == "moving"
+    assert tuple(task.AssemblyDirection) == pytest.approx((0, 0, -1))  # down towards the flange
+    assert task.Travel == pytest.approx(22.0 - 1.0)  # from the tube's top down to the pulley's lower face
