@@ -13,9 +13,10 @@
  * Record layout (REC doubles per contact, world axes):
  *   0-2 point, 3-5 normal (pushing the HELD part out), 6 depth, 7 key slot, 8 source index,
  *   9 scale, 10 mu_scale, 11 normal force, 12-14 friction, 15 sliding (1.0 or 0.0).
- * Key slots: peg_vertex i, then hole_vertex i, then face i. Source indices: the hole features
+ * Key slots: peg_vertex i, then hole_vertex i, then face i, then the ring samples j of peg ring i and of
+ * hole edge i, then the press-fit points j (PegInHole.kernel_keys). Source indices: the hole features
  * (bottom, wall, chamfer, top_face, outer_wall, base, underside), then the peg's (tip_face,
- * peg_chamfer, peg_side, peg_top): PegInHole._hole_sources + PegInHole._peg_sources.
+ * peg_chamfer, peg_side, peg_top), then the press fit: PegInHole.kernel_sources.
  */
 
 /* No fused multiply-add: Python's float arithmetic rounds every product, and so must this. */
@@ -41,6 +42,9 @@
 #define MAX_PEG_SEG 4
 #define MAX_STATIONS 4
 #define N_HOLE_FEATURES 7
+#define MAX_RING 16
+#define MAX_PRESS 8
+#define PRESS_SOURCE (N_HOLE_FEATURES + 4)  /* after the hole's features and the peg's four */
 
 /* hole profile features and peg profile segments, as in peg_hole.py */
 enum { BOTTOM, WALL, CHAMFER, TOP, OUTER, BASE, UNDERSIDE };
@@ -62,6 +66,11 @@ typedef struct {
     int n_pst, n_hst, n_face;
     double pst_s[MAX_STATIONS], pst_r[MAX_STATIONS], hst_z[MAX_STATIONS], hst_r[MAX_STATIONS];
     double *face_c, *face_s;
+    /* interference: how much wider than the bore each peg ring is, how much narrower than the peg each hole
+     * edge (0: none), the samples of a ring overlapping all round, and the press fit's points and stiffness */
+    double peg_sq[MAX_STATIONS], hole_sq[MAX_STATIONS], interference, fit, Kc, ring_scale;
+    int n_ring, n_press, ring_key0, press_key0;
+    double ring_c[MAX_RING], ring_s[MAX_RING], press_c[MAX_PRESS], press_s[MAX_PRESS];
     double Tpf[16], Thf[16];                  /* T_peg_part_frame, T_hole_part_frame */
     /* the hole frame, cached while T_world_hole_part keeps its bytes (PegInHole._hole_frame) */
     int hole_valid;
@@ -207,6 +216,117 @@ static void hole_frame(Kernel *k, const double *T_world_hole_part)
     k->hole_valid = 1;
 }
 
+/* PegInHole._peg_ring_point: a point of peg ring i inside the hole's solid, taken as a ring's extreme point is */
+static int peg_ring_point(const Kernel *k, int i, double X, double Y, double Z, Hit *hit, double *rho_out)
+{
+    double rho = hypot(X, Y);
+    Hit h = hole_sdf(k, rho, Z);
+    if (h.seg < 0 || h.depth <= EPS
+        || ((h.seg == BOTTOM || h.seg == TOP || h.seg == BASE || h.seg == UNDERSIDE) && !(i == 0 && h.seg == TOP)))
+        return 0;
+    *hit = h;
+    *rho_out = rho;
+    return 1;
+}
+
+/* PegInHole._peg_ring_samples: peg ring i (centre c, radius rs, unit extreme direction w) sampled round b */
+static int peg_ring_samples(const Kernel *k, double *out, int n, const double *W, int i, double cx, double cy,
+                            double cz, double rs, double wx, double wy, double wz, double bx, double by, double bz)
+{
+    double vx = by * wz - bz * wy, vy = bz * wx - bx * wz, vz = bx * wy - by * wx;  /* b x w */
+    int key0 = k->ring_key0 + i * k->n_ring;
+    for (int j = 0; j < k->n_ring; j++) {
+        double c = k->ring_c[j], s = k->ring_s[j];
+        double X = cx + rs * (c * wx + s * vx), Y = cy + rs * (c * wy + s * vy), Z = cz + rs * (c * wz + s * vz);
+        Hit h;
+        double rho;
+        if (!peg_ring_point(k, i, X, Y, Z, &h, &rho))
+            continue;
+        emit_hole_hit(out + REC * n++, W, X, Y, Z, rho, h, key0 + j, k->ring_scale);
+    }
+    return n;
+}
+
+/* PegInHole._hole_ring_point: a point (vx, vy, zv) of a hole edge inside the peg: its feature, depth, normal */
+static int hole_ring_point(const Kernel *k, double vx, double vy, double zv, double px, double py, double pz,
+                           double bx, double by, double bz, double ux, double uy, int *sg_out, double *depth_out,
+                           double *normal)
+{
+    double r = k->r, cp = k->cp, L = k->L;
+    double ax = vx - px, ay = vy - py, az = zv - pz;
+    double s = ax * bx + ay * by + az * bz;
+    double qx = ax - s * bx, qy = ay - s * by, qz = az - s * bz;
+    double rho = sqrt(qx * qx + qy * qy + qz * qz);
+    double depth = r - rho;
+    int sg;
+    double cr, cs;
+    if (depth > EPS && s - cp > depth && depth <= L - s) {
+        sg = SIDE; cr = r; cs = s;
+    }
+    else {
+        Hit h = peg_sdf(k, rho, s);
+        if (h.seg < 0 || h.seg == TIP || h.seg == PEG_TOP || h.depth <= EPS)
+            return 0;
+        sg = h.seg; depth = h.depth; cr = h.qx; cs = h.qy;
+    }
+    double ex = ux, ey = uy, ez = 0.0;
+    if (rho > 1e-12) {
+        ex = qx / rho;
+        ey = qy / rho;
+        ez = qz / rho;
+    }
+    double sx = px + cs * bx + cr * ex, sy = py + cs * by + cr * ey, sz = pz + cs * bz + cr * ez;
+    *sg_out = sg;
+    *depth_out = depth;
+    normal[0] = (vx - sx) / depth;
+    normal[1] = (vy - sy) / depth;
+    normal[2] = (zv - sz) / depth;
+    return 1;
+}
+
+/* PegInHole._hole_ring_samples: hole edge i sampled round the hole axis from the direction u */
+static int hole_ring_samples(const Kernel *k, double *out, int n, const double *W, int i, double ux, double uy,
+                             double zv, double px, double py, double pz, double bx, double by, double bz)
+{
+    double rv = k->hst_r[i];
+    int key0 = k->ring_key0 + (k->n_pst + i) * k->n_ring;
+    for (int j = 0; j < k->n_ring; j++) {
+        double c = k->ring_c[j], s = k->ring_s[j];
+        double dx = c * ux - s * uy, dy = s * ux + c * uy;
+        double vx = rv * dx, vy = rv * dy;
+        int sg;
+        double depth, nrm[3];
+        if (!hole_ring_point(k, vx, vy, zv, px, py, pz, bx, by, bz, dx, dy, &sg, &depth, nrm))
+            continue;
+        emit(out + REC * n++, W, vx, vy, zv, nrm[0], nrm[1], nrm[2], depth, key0 + j, N_HOLE_FEATURES + sg,
+             k->ring_scale);
+    }
+    return n;
+}
+
+/* PegInHole._press_fit: radial points round the bore at the middle of the engaged side, sharing the squeeze */
+static int press_fit(const Kernel *k, double *out, int n, const double *W, double px, double py, double pz,
+                     double bx, double by, double bz)
+{
+    double cp = k->cp, L = k->L, R = k->R;
+    double s_lo = (-k->H - pz) / bz, s_hi = (-k->ch - pz) / bz;
+    s_lo = s_lo < cp ? cp : s_lo;
+    s_hi = s_hi > L ? L : s_hi;
+    if (s_hi <= s_lo)
+        return n;
+    double sm = 0.5 * (s_lo + s_hi);
+    double cx = px + sm * bx, cy = py + sm * by, cz = pz + sm * bz;
+    if (hypot(cx, cy) >= R)
+        return n;  /* the peg's axis is not inside the bore there */
+    double depth = k->fit * k->interference * (s_hi - s_lo) / (k->n_press * k->Kc);
+    for (int j = 0; j < k->n_press; j++) {
+        double c = k->press_c[j], s = k->press_s[j];
+        emit(out + REC * n++, W, cx + R * c, cy + R * s, cz, -c, -s, 0.0, depth, k->press_key0 + j, PRESS_SOURCE,
+             1.0);
+    }
+    return n;
+}
+
 /* PegInHole.hits: the pair's contacts into out (REC doubles each), normals pushing the PEG out. */
 static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, double *out)
 {
@@ -263,6 +383,14 @@ static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, dou
         double wx = ux - ub * bx, wy = uy - ub * by, wz = -ub * bz;
         double wn = sqrt(wx * wx + wy * wy + wz * wz);
         double X = cx + rs * wx / wn, Y = cy + rs * wy / wn, Z = cz + rs * wz / wn;
+        if (k->peg_sq[i] > 0.0) {  /* wider than the bore: sampled round it when its opposite point is inside too */
+            double ex = wx / wn, ey = wy / wn, ez = wz / wn, orho;
+            Hit oh;
+            if (peg_ring_point(k, i, cx - rs * ex, cy - rs * ey, cz - rs * ez, &oh, &orho)) {
+                n = peg_ring_samples(k, out, n, W, i, cx, cy, cz, rs, ex, ey, ez, bx, by, bz);
+                continue;
+            }
+        }
         double rho = hypot(X, Y);
         double d = rho - R;
         if (d > EPS && -H < Z && Z <= -ch - d && d <= Z + H + under && d <= outer - rho) {
@@ -299,6 +427,14 @@ static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, dou
                 uy = cy / nn;
             }
             double vx = rv * ux, vy = rv * uy;
+            if (k->hole_sq[i] > 0.0) {  /* narrower than the peg: sampled round it when inside the peg all round */
+                int osg;
+                double odepth, onormal[3];
+                if (hole_ring_point(k, -vx, -vy, zv, px, py, pz, bx, by, bz, -ux, -uy, &osg, &odepth, onormal)) {
+                    n = hole_ring_samples(k, out, n, W, i, ux, uy, zv, px, py, pz, bx, by, bz);
+                    continue;
+                }
+            }
             double ax = vx - px, ay = vy - py, az = zv - pz;
             double s = ax * bx + ay * by + az * bz;
             double qx = ax - s * bx, qy = ay - s * by, qz = az - s * bz;
@@ -359,6 +495,10 @@ static int peg_hole_hits(Kernel *k, const double *Tpeg, const double *Thole, dou
             emit_hole_hit(out + REC * n++, W, X, Y, Z, rho, h, face_key0 + i, scale);
         }
     }
+
+    /* 4) the press fit: the peg's side engaged in the bore wall, squeezed by its interference all round */
+    if (k->interference > 0.0 && bz > 0.0)
+        n = press_fit(k, out, n, W, px, py, pz, bx, by, bz);
     return n;
 }
 
@@ -413,7 +553,7 @@ static void force_law(Kernel *k, double *rows, int n, const double *T_held, cons
             dy = ay - dn * ny + uy * dt;
             dz = az - dn * nz + uz * dt;
         }
-        double kt = scale * KT, ct = scale * CT;
+        double kt = scale * KT, ct = (int)h[8] == PRESS_SOURCE ? 0.0 : scale * CT;  /* model._press_coefficients */
         double gx = -kt * dx - ct * ux, gy = -kt * dy - ct * uy, gz = -kt * dz - ct * uz;
         double limit = mu * mu_scale * fn;
         double mag = sqrt(gx * gx + gy * gy + gz * gz);
@@ -603,22 +743,25 @@ static int Kernel_init(Kernel *self, PyObject *args, PyObject *kw)
     static char *names[] = {"hole_radius", "hole_depth", "hole_chamfer", "peg_radius", "peg_chamfer", "peg_length",
                             "r_tip", "top_face_width", "under_wall", "block", "through", "hole_segments",
                             "hole_labels", "peg_segments", "peg_stations", "hole_stations", "face_dirs",
-                            "face_scale", "T_peg_part_frame", "T_hole_part_frame", NULL};
-    PyObject *block, *hsegs, *hlabels, *psegs, *pst, *hst, *dirs, *Tpf, *Thf;
+                            "face_scale", "ring_dirs", "ring_scale", "press_dirs", "fit_stiffness",
+                            "contact_stiffness", "T_peg_part_frame", "T_hole_part_frame", NULL};
+    PyObject *block, *hsegs, *hlabels, *psegs, *pst, *hst, *dirs, *rdirs, *pdirs, *Tpf, *Thf;
     int through;
     if (self->block != NULL) {
         PyErr_SetString(PyExc_RuntimeError, "PegHoleKernel is already initialised");
         return -1;
     }
-    if (!PyArg_ParseTupleAndKeywords(args, kw, "$dddddddddOpOOOOOOdOO:PegHoleKernel", names, &self->R, &self->H, &self->ch,
-                                     &self->r, &self->cp, &self->L, &self->r_tip, &self->top_face_width,
+    if (!PyArg_ParseTupleAndKeywords(args, kw, "$dddddddddOpOOOOOOdOdOddOO:PegHoleKernel", names, &self->R, &self->H,
+                                     &self->ch, &self->r, &self->cp, &self->L, &self->r_tip, &self->top_face_width,
                                      &self->under_wall, &block, &through, &hsegs, &hlabels, &psegs, &pst, &hst,
-                                     &dirs, &self->face_scale, &Tpf, &Thf))
+                                     &dirs, &self->face_scale, &rdirs, &self->ring_scale, &pdirs, &self->fit,
+                                     &self->Kc, &Tpf, &Thf))
         return -1;
     self->through = through;
-    const char *positive[] = {"hole_radius", "hole_depth", "peg_radius", "peg_length", "top_face_width"};
-    double values[] = {self->R, self->H, self->r, self->L, self->top_face_width};
-    for (int i = 0; i < 5; i++)
+    const char *positive[] = {"hole_radius", "hole_depth", "peg_radius", "peg_length", "top_face_width",
+                              "fit_stiffness", "contact_stiffness"};
+    double values[] = {self->R, self->H, self->r, self->L, self->top_face_width, self->fit, self->Kc};
+    for (int i = 0; i < 7; i++)
         if (!(values[i] > 0.0)) {
             PyErr_Format(PyExc_ValueError, "%s must be > 0", positive[i]);
             return -1;
@@ -670,6 +813,35 @@ static int Kernel_init(Kernel *self, PyObject *args, PyObject *kw)
         self->hst_z[i] = st[2 * i];
         self->hst_r[i] = st[2 * i + 1];
     }
+    double ring[MAX_RING * 2];
+    if ((n = get_rows(rdirs, "ring_dirs", 2, MAX_RING, ring)) < 0)
+        return -1;
+    if (n < 1) {
+        PyErr_SetString(PyExc_ValueError, "ring_dirs must not be empty");
+        return -1;
+    }
+    self->n_ring = n;
+    for (int i = 0; i < n; i++) {
+        self->ring_c[i] = ring[2 * i];
+        self->ring_s[i] = ring[2 * i + 1];
+    }
+    if ((n = get_rows(pdirs, "press_dirs", 2, MAX_PRESS, ring)) < 0)
+        return -1;
+    if (n < 1) {
+        PyErr_SetString(PyExc_ValueError, "press_dirs must not be empty");
+        return -1;
+    }
+    self->n_press = n;
+    for (int i = 0; i < n; i++) {
+        self->press_c[i] = ring[2 * i];
+        self->press_s[i] = ring[2 * i + 1];
+    }
+    /* PegInHole._build_profiles' interference: max(0.0, rs - R), max(0.0, r - rv), max(0.0, r - R) */
+    for (int i = 0; i < self->n_pst; i++)
+        self->peg_sq[i] = self->pst_r[i] - self->R > 0.0 ? self->pst_r[i] - self->R : 0.0;
+    for (int i = 0; i < self->n_hst; i++)
+        self->hole_sq[i] = self->r - self->hst_r[i] > 0.0 ? self->r - self->hst_r[i] : 0.0;
+    self->interference = self->r - self->R > 0.0 ? self->r - self->R : 0.0;
     Py_ssize_t n_face = PyObject_Length(dirs);
     if (n_face < 1 || n_face > 1 << 16) {
         PyErr_Clear();
@@ -688,7 +860,9 @@ static int Kernel_init(Kernel *self, PyObject *args, PyObject *kw)
 
     /* every buffer once, here: the step never allocates */
     self->n_face = (int)n_face;
-    self->n_keys = self->n_pst + self->n_hst + self->n_face;
+    self->ring_key0 = self->n_pst + self->n_hst + self->n_face;
+    self->press_key0 = self->ring_key0 + (self->n_pst + self->n_hst) * self->n_ring;
+    self->n_keys = self->press_key0 + self->n_press;
     self->max_contacts = self->n_keys;  /* each key is emitted at most once a step */
     size_t doubles = 2 * (size_t)n_face + 6 * (size_t)self->n_keys + 3 * (size_t)REC * self->max_contacts;
     self->block = PyMem_Calloc(1, doubles * sizeof(double) + 2 * (size_t)self->n_keys);
@@ -756,6 +930,7 @@ static PyObject *Kernel_configure(Kernel *self, PyObject *args, PyObject *kw)
     }
     self->peg_held = peg_held;
     self->K = K; self->C = C; self->mu = mu; self->KT = KT; self->CT = CT;
+    self->Kc = K;  /* the press fit's contact depth is its force over this stiffness (PegInHole.contact_stiffness) */
     self->configured = 1;
     Py_RETURN_NONE;
 }
@@ -906,7 +1081,8 @@ static PyObject *Kernel_get_n_keys(Kernel *self, void *Py_UNUSED(closure))
 static PyGetSetDef Kernel_getset[] = {
     {"buffer_index", (getter)Kernel_get_buffer_index, NULL, "the record buffer (0 or 1) the last step wrote", NULL},
     {"max_contacts", (getter)Kernel_get_max_contacts, NULL, "rows of each record buffer", NULL},
-    {"n_keys", (getter)Kernel_get_n_keys, NULL, "friction-anchor slots: peg vertices, hole vertices, face samples",
+    {"n_keys", (getter)Kernel_get_n_keys, NULL,
+     "friction-anchor slots: peg vertices, hole vertices, face samples, ring samples, press-fit points",
      NULL},
     {NULL},
 };

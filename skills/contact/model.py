@@ -24,7 +24,7 @@ from . import compiled as _compiled
 from .exceptions import ContactError
 from .mesh import MeshBody, mesh_contacts
 from .params import ContactParams, PairCoefficients
-from .peg_hole import PegInHole
+from .peg_hole import PRESS_POINTS, PegInHole
 from .raw import RawContact
 from .result import CompiledRecords, ContactResult
 
@@ -181,7 +181,8 @@ class ContactModel:
 
         A row is (kernel step, other part, peg held, kernel, record buffers, sources) for a pair the kernel
         steps (configured here with the held part's role and coefficients), else (None, other part,
-        coefficients, hits) with hits(T_held, T_other) giving the Python path's flat tuples.
+        coefficients, hits, press-fit coefficients or None) with hits(T_held, T_other) giving the Python path's
+        flat tuples.
         """
         cached = self._pair_cache
         if cached is None or cached[0] != held:
@@ -192,6 +193,8 @@ class ContactModel:
                 peg_held = pair.peg_part == held
                 other = pair.hole_part if peg_held else pair.peg_part
                 k = self.coefficients(held, other)
+                if isinstance(pair, PegInHole):
+                    pair.contact_stiffness = k.stiffness  # a press fit's contact depth is its force over k
                 compiled = self._kernels.get(pair.name)
                 if compiled is not None:
                     kernel, buffers, sources = compiled
@@ -200,7 +203,8 @@ class ContactModel:
                     rows.append((kernel.step, other, peg_held, kernel, buffers, sources))
                 else:
                     hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
-                    rows.append((None, other, k, hits if peg_held else _held_hole(hits)))
+                    press = _press_coefficients(k) if getattr(pair, "interference", 0.0) > 0.0 else None
+                    rows.append((None, other, k, hits if peg_held else _held_hole(hits), press))
             cached = self._pair_cache = (held, (rows, [row[1] for row in rows]))
         return cached[1]
 
@@ -249,7 +253,7 @@ class ContactModel:
             else:
                 hs = row[3](T, poses[row[1]])
                 if hs:
-                    batches.append((hs, row[2], True))
+                    _pair_batches(batches, hs, row[2], row[4])
         batches += self._mesh_batches(held, T, rowsT, analytic)
         anchors: dict = {}
         if batches:
@@ -292,7 +296,7 @@ class ContactModel:
         for row in rows:
             hs = row[3](T, poses[row[1]])
             if hs:
-                batches.append((hs, row[2], True))
+                _pair_batches(batches, hs, row[2], row[4])
         rowsT = T.tolist()
         batches += self._mesh_batches(held, T, rowsT, analytic)
         if not batches:
@@ -355,6 +359,24 @@ def _force_law(batches, tw, rows, dt: float, old: dict, anchors: dict, records: 
             tx, ty, tz = tx + ry * Fz - rz * Fy, ty + rz * Fx - rx * Fz, tz + rx * Fy - ry * Fx
             record((h, fn, gx, gy, gz, sliding))
     return fx, fy, fz, tx, ty, tz
+
+
+def _press_coefficients(k: PairCoefficients) -> PairCoefficients:
+    """A press fit's contacts: the pair's coefficients without the tangential damper. With it, a press contact still
+    sliding while its squeeze is small (the damper's share of the friction demand) would stop the peg shallower than
+    one that sticks, so the depth reached would not fall monotonically with the interference (the kernel does the
+    same, by source)."""
+    return PairCoefficients(k.stiffness, k.damping, k.mu, k.tangential_stiffness, 0.0)
+
+
+def _pair_batches(batches: list, hs: list, k: PairCoefficients, press: PairCoefficients | None) -> None:
+    """A pair's hits as force-law batches: its press-fit contacts (the last PRESS_POINTS, see PegInHole.hits) with
+    their own coefficients."""
+    if press is not None and hs[-1][7][1] == "press":
+        batches.append((hs[:-PRESS_POINTS], k, True))
+        batches.append((hs[-PRESS_POINTS:], press, True))
+    else:
+        batches.append((hs, k, True))
 
 
 def _near(bodies: dict, held: str, skip, box, margin: float) -> list[str]:

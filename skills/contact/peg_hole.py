@@ -40,6 +40,12 @@ _TIP, _PEG_CHAMFER, _SIDE, _PEG_TOP = 0, 1, 2, 3                       # peg pro
 _HOLE_NAMES = ("bottom", "wall", "chamfer", "top_face", "outer_wall", "base", "underside")
 _HOLE_FACES = (_BOTTOM, _TOP, _BASE, _UNDERSIDE)
 _PEG_NAMES = ("tip_face", "peg_chamfer", "peg_side", "peg_top")
+RING_POINTS = 8   # samples of a ring that overlaps a chamfer or face all round
+PRESS_POINTS = 4  # radial contacts of the press fit round the circumference
+# A steel shaft in an aluminium hub twice its radius (E 210/70 GPa, ν 0.3/0.33): Lamé's radial squeeze per unit
+# engaged length and unit radial interference, 2π / ((1/E_h)((Ro²+R²)/(Ro²−R²) + ν_h) + (1 − ν_s)/E_s)
+FIT_STIFFNESS = 2.0e11  # N/m²
+DEFAULT_CONTACT_STIFFNESS = 5.0e5  # N/m, ContactParams' default: the press fit's force is expressed in it
 
 
 class PegInHole:
@@ -52,9 +58,11 @@ class PegInHole:
                  peg_chamfer: float = 0.0, hole_chamfer: float = 0.0, peg_length: float | None = None,
                  peg_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True,
                  tip_offset: float = 0.0, through: bool = False, face_points: int = 4,
-                 top_face_width: float | None = None, name: str | None = None) -> None:
+                 top_face_width: float | None = None, fit_stiffness: float = FIT_STIFFNESS,
+                 name: str | None = None) -> None:
         self.name = name or f"{peg_part}_in_{hole_part}"
-        checks = {"peg_radius": peg_radius, "hole_radius": hole_radius, "hole_depth": hole_depth}
+        checks = {"peg_radius": peg_radius, "hole_radius": hole_radius, "hole_depth": hole_depth,
+                  "fit_stiffness": fit_stiffness}
         for field, value in checks.items():
             if not value > 0:
                 raise ContactError(f"{self.name}: {field} must be > 0 (got {value})")
@@ -78,6 +86,9 @@ class PegInHole:
         if not width > 0:
             raise ContactError(f"{self.name}: top_face_width must be > 0 (got {top_face_width})")
         self.top_face_width = width
+        self.fit_stiffness = float(fit_stiffness)
+        # the normal stiffness k of the force law: a press contact's depth is its force / k (ContactModel sets it)
+        self.contact_stiffness = DEFAULT_CONTACT_STIFFNESS
         self._build_profiles(face_points, width)
         self.T_peg_part_frame: np.ndarray | None = None
         self.T_hole_part_frame: np.ndarray | None = None
@@ -117,8 +128,24 @@ class PegInHole:
         self._keys_peg = [(self.name, "peg_vertex", i) for i in range(len(self._peg_stations))]
         self._keys_hole = [(self.name, "hole_vertex", i) for i in range(len(self._hole_stations))]
         self._keys_face = [(self.name, "face", i) for i in range(face_points)]
+        self._ring_dirs = [(math.cos(2 * math.pi * j / RING_POINTS), math.sin(2 * math.pi * j / RING_POINTS))
+                           for j in range(RING_POINTS)]
+        self._ring_scale = 1.0 / RING_POINTS
+        self._press_dirs = [(math.cos(2 * math.pi * j / PRESS_POINTS), math.sin(2 * math.pi * j / PRESS_POINTS))
+                            for j in range(PRESS_POINTS)]
+        # how much wider than the bore each peg ring is, and how much narrower than the peg each hole edge (> 0:
+        # interference, whose uniform part is the press fit's); 0.0 for a clearance fit
+        self._peg_squeeze = [max(0.0, rs - R) for _, rs in self._peg_stations]
+        self._hole_squeeze = [max(0.0, r - rv) for _, rv in self._hole_stations]
+        self.interference = max(0.0, r - R)  # radial, m
+        self._keys_peg_ring = [[(self.name, "peg_ring", i, j) for j in range(RING_POINTS)]
+                               for i in range(len(self._peg_stations))]
+        self._keys_hole_ring = [[(self.name, "hole_ring", i, j) for j in range(RING_POINTS)]
+                                for i in range(len(self._hole_stations))]
+        self._keys_press = [(self.name, "press", j) for j in range(PRESS_POINTS)]
         self._hole_sources = [f"{self.kind}:{self.name}/{n}" for n in _HOLE_NAMES]
         self._peg_sources = [f"{self.kind}:{self.name}/{n}" for n in _PEG_NAMES]
+        self._press_source = f"{self.kind}:{self.name}/press_fit"
         # below the bore wall, the nearest solid surface other than the wall is this far under -H
         self._under_wall = 0.0 if self.through else top_face_width
         self._hole_cache_key: bytes | None = None
@@ -149,16 +176,20 @@ class PegInHole:
                     block=tuple(self._block), through=self.through, hole_segments=self._hole_segments,
                     hole_labels=self._hole_labels, peg_segments=self._peg_segments, peg_stations=self._peg_stations,
                     hole_stations=self._hole_stations, face_dirs=self._face_dirs, face_scale=self._face_scale,
+                    ring_dirs=self._ring_dirs, ring_scale=self._ring_scale, press_dirs=self._press_dirs,
+                    fit_stiffness=self.fit_stiffness, contact_stiffness=self.contact_stiffness,
                     T_peg_part_frame=np.ascontiguousarray(self.T_peg_part_frame, dtype=float),
                     T_hole_part_frame=np.ascontiguousarray(self.T_hole_part_frame, dtype=float))
 
     def kernel_keys(self) -> tuple[tuple, ...]:
-        """The contact keys by the kernel's key slot: peg vertices, hole vertices, face samples."""
-        return (*self._keys_peg, *self._keys_hole, *self._keys_face)
+        """The contact keys by the kernel's key slot: peg vertices, hole vertices, face samples, peg ring samples,
+        hole ring samples, press-fit points."""
+        return (*self._keys_peg, *self._keys_hole, *self._keys_face, *(k for ks in self._keys_peg_ring for k in ks),
+                *(k for ks in self._keys_hole_ring for k in ks), *self._keys_press)
 
     def kernel_sources(self) -> tuple[str, ...]:
-        """The contact sources by the kernel's source index: the hole's features, then the peg's."""
-        return (*self._hole_sources, *self._peg_sources)
+        """The contact sources by the kernel's source index: the hole's features, the peg's, then the press fit."""
+        return (*self._hole_sources, *self._peg_sources, self._press_source)
 
     # --- geometry -----------------------------------------------------------------------------
     def peg_in_hole_frame(self, T_world_peg_part: np.ndarray, T_world_hole_part: np.ndarray) -> np.ndarray:
@@ -254,6 +285,7 @@ class PegInHole:
         # 1) peg vertex rings against the hole's wall and chamfer.
         H, ch = self.hole_depth, self.hole_chamfer
         under, outer, wall = self._under_wall, self._block[0], hole_names[_WALL]
+        squeeze = self._peg_squeeze
         for i, (s, rs) in enumerate(self._peg_stations):
             cx, cy, cz = px + s * bx, py + s * by, pz + s * bz
             if cz - rs > 0.0:
@@ -266,6 +298,11 @@ class PegInHole:
             wx, wy, wz = ux - ub * bx, uy - ub * by, -ub * bz
             wn = math.sqrt(wx * wx + wy * wy + wz * wz)
             X, Y, Z = cx + rs * wx / wn, cy + rs * wy / wn, cz + rs * wz / wn
+            if squeeze[i] > 0.0:  # wider than the bore: if its opposite point is inside the hole's solid too,
+                wx, wy, wz = wx / wn, wy / wn, wz / wn  # it overlaps all round and is sampled round its circumference
+                if self._peg_ring_point(i, cx - rs * wx, cy - rs * wy, cz - rs * wz) is not None:
+                    self._peg_ring_samples(out, Wh, i, cx, cy, cz, rs, wx, wy, wz, bx, by, bz)
+                    continue
             rho = math.hypot(X, Y)
             d = rho - R
             if d > _EPS and -H < Z <= -ch - d and d <= Z + H + under and d <= outer - rho:
@@ -285,7 +322,7 @@ class PegInHole:
 
         # 2) hole vertex rings against the peg's chamfer and side.
         if abs(bz) > 1e-9:
-            r_cut, cp = r / abs(bz), self.peg_chamfer
+            r_cut, cp, hole_squeeze = r / abs(bz), self.peg_chamfer, self._hole_squeeze
             for i, (zv, rv) in enumerate(self._hole_stations):
                 t = (zv - pz) / bz
                 if t < 0.0 or t > L:
@@ -296,6 +333,11 @@ class PegInHole:
                     continue  # the edge is outside the peg's section at its height (an ellipse, r to r/|bz| wide)
                 ux, uy = (cx / n, cy / n) if n > 1e-12 else fallback
                 vx, vy = rv * ux, rv * uy
+                if hole_squeeze[i] > 0.0 and self._hole_ring_point(-vx, -vy, zv, px, py, pz, bx, by, bz,
+                                                                   -ux, -uy) is not None:
+                    # narrower than the peg and inside it all round (its opposite point too): sampled round the edge
+                    self._hole_ring_samples(out, Wh, i, ux, uy, zv, px, py, pz, bx, by, bz)
+                    continue
                 ax, ay, az = vx - px, vy - py, zv - pz
                 s = ax * bx + ay * by + az * bz
                 qx, qy, qz = ax - s * bx, ay - s * by, az - s * bz
@@ -315,7 +357,7 @@ class PegInHole:
                 # the closest peg surface point; the peg moves so that it reaches the vertex
                 sx, sy, sz = px + cs * bx + cr * ex, py + cs * by + cr * ey, pz + cs * bz + cr * ez
                 _emit(out, Wh, vx, vy, zv, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth, depth,
-                     self._keys_hole[i], peg_names[sg])
+                      self._keys_hole[i], peg_names[sg])
 
         # 3) the tip face against the bottom, sampled around the tip rim.
         rt = self.r_tip
@@ -348,7 +390,85 @@ class PegInHole:
                 if hit is None or hit[0] not in (_BOTTOM, _BASE) or hit[1] <= _EPS:
                     continue
                 _emit_hole_hit(out, Wh, X, Y, Z, rho, hit, self._keys_face[i], hole_names[hit[0]], scale)
+
+        # 4) the press fit: the peg's side engaged in the bore wall, squeezed by its interference all round
+        if self.interference > 0.0 and bz > 0.0:
+            self._press_fit(out, Wh, px, py, pz, bx, by, bz)
         return out
+
+    def _press_fit(self, out: list, Wh, px, py, pz, bx, by, bz) -> None:
+        """PRESS_POINTS radial contacts round the bore at the middle of the engaged side, each carrying 1/n of
+        the squeeze fit_stiffness · interference · engaged length (their depth: that force over k)."""
+        cp, L, R = self.peg_chamfer, self.peg_length, self.hole_radius
+        s_lo, s_hi = (-self.hole_depth - pz) / bz, (-self.hole_chamfer - pz) / bz  # the wall's span along the peg
+        s_lo = cp if s_lo < cp else s_lo
+        s_hi = L if s_hi > L else s_hi
+        if s_hi <= s_lo:
+            return
+        sm = 0.5 * (s_lo + s_hi)
+        cx, cy, cz = px + sm * bx, py + sm * by, pz + sm * bz
+        if math.hypot(cx, cy) >= R:
+            return  # the peg's axis is not inside the bore there
+        depth = self.fit_stiffness * self.interference * (s_hi - s_lo) / (PRESS_POINTS * self.contact_stiffness)
+        src = self._press_source
+        for j, (c, s_) in enumerate(self._press_dirs):
+            _emit(out, Wh, cx + R * c, cy + R * s_, cz, -c, -s_, 0.0, depth, self._keys_press[j], src)
+
+    def _peg_ring_point(self, i: int, X: float, Y: float, Z: float) -> tuple | None:
+        """A point of peg ring i (hole frame) inside the hole's solid, as `hits` takes a ring's extreme point:
+        (hit, rho), or None."""
+        rho = math.hypot(X, Y)
+        hit = self._hole_sdf(rho, Z)
+        if hit is None or hit[1] <= _EPS or (hit[0] in _HOLE_FACES and not (i == 0 and hit[0] == _TOP)):
+            return None
+        return hit, rho
+
+    def _peg_ring_samples(self, out: list, Wh, i, cx, cy, cz, rs, wx, wy, wz, bx, by, bz) -> None:
+        """Peg ring i (centre c, radius rs, in the plane normal to b; w its unit extreme direction) sampled at
+        RING_POINTS points from w round b, each carrying 1/n of the stiffness."""
+        vx, vy, vz = by * wz - bz * wy, bz * wx - bx * wz, bx * wy - by * wx  # b × w
+        keys, scale = self._keys_peg_ring[i], self._ring_scale
+        for j, (c, s_) in enumerate(self._ring_dirs):
+            X, Y, Z = cx + rs * (c * wx + s_ * vx), cy + rs * (c * wy + s_ * vy), cz + rs * (c * wz + s_ * vz)
+            found = self._peg_ring_point(i, X, Y, Z)
+            if found is None:
+                continue
+            hit, rho = found
+            _emit_hole_hit(out, Wh, X, Y, Z, rho, hit, keys[j], self._hole_sources[hit[0]], scale)
+
+    def _hole_ring_point(self, vx, vy, zv, px, py, pz, bx, by, bz, ux, uy) -> tuple | None:
+        """A point (vx, vy, zv) of a hole edge (hole frame) inside the peg: (feature, depth, normal x, y, z), or None
+        (u: the direction to take when the point is on the peg axis)."""
+        r, cp, L = self.peg_radius, self.peg_chamfer, self.peg_length
+        ax, ay, az = vx - px, vy - py, zv - pz
+        s = ax * bx + ay * by + az * bz
+        qx, qy, qz = ax - s * bx, ay - s * by, az - s * bz
+        rho = math.sqrt(qx * qx + qy * qy + qz * qz)
+        depth = r - rho
+        if depth > _EPS and s - cp > depth and depth <= L - s:
+            sg, cr, cs = _SIDE, r, s
+        else:
+            hit = self._peg_sdf(rho, s)
+            if hit is None or hit[0] in (_TIP, _PEG_TOP) or hit[1] <= _EPS:
+                return None
+            sg, depth, cr, cs = hit
+        ex, ey, ez = (qx / rho, qy / rho, qz / rho) if rho > 1e-12 else (ux, uy, 0.0)
+        sx, sy, sz = px + cs * bx + cr * ex, py + cs * by + cr * ey, pz + cs * bz + cr * ez
+        return sg, depth, (vx - sx) / depth, (vy - sy) / depth, (zv - sz) / depth
+
+    def _hole_ring_samples(self, out: list, Wh, i, ux, uy, zv, px, py, pz, bx, by, bz) -> None:
+        """Hole edge i (radius rv at height zv) sampled at RING_POINTS points from u round the hole axis, each
+        carrying 1/n of the stiffness."""
+        rv = self._hole_stations[i][1]
+        keys, scale = self._keys_hole_ring[i], self._ring_scale
+        for j, (c, s_) in enumerate(self._ring_dirs):
+            dx, dy = c * ux - s_ * uy, s_ * ux + c * uy
+            vx, vy = rv * dx, rv * dy
+            found = self._hole_ring_point(vx, vy, zv, px, py, pz, bx, by, bz, dx, dy)
+            if found is None:
+                continue
+            sg, depth, nx, ny, nz = found
+            _emit(out, Wh, vx, vy, zv, nx, ny, nz, depth, keys[j], self._peg_sources[sg], scale)
 
 
 def _emit(out: list, Wh, x, y, z, nx, ny, nz, depth, key, source, scale=1.0) -> None:

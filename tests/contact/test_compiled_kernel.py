@@ -272,21 +272,57 @@ def test_a_pair_the_kernel_does_not_cover_keeps_the_python_path(tmp_path):
     assert any(twins.seen)
 
 
+# --- interference: a peg wider than its bore (the ring samples and the press fit) ----------------------------
+@needs_kernel
+@pytest.mark.parametrize("oversize, hole_chamfer", [(1e-5, 0.0), (5e-4, 1e-3), (3e-3, 0.0)])
+def test_compiled_oversize_insertion_matches_python(package, oversize, hole_chamfer):
+    """Near the mouth and down the wall, coaxial, offset and tilted, sticking and slipping: ring samples on the
+    chamfers, faces and cylinders, and the press fit's points with their own (undamped) friction."""
+    world, inserts = package
+    task = inserts["big_rotor"]
+    pair_kw = dict(hole_diameter=task["parameters"]["peg_diameter"] - oversize, hole_chamfer=hole_chamfer)
+    twins = Twins(world, lambda: [tb.package_pair(task, **pair_kw)], "big_rotor", ContactParams(stiffness=1e5),
+                  away=[p.name for p in world.parts if p.name not in ("big_rotor", "housing")])
+    pair = twins.c.pairs[0]
+    rng = np.random.default_rng(int(oversize * 1e7))
+    delta, cp = oversize / 2, pair.peg_chamfer
+    for seg in range(16):
+        # the mouth edge on the peg's chamfer (the tip cp − δ to cp in), the first 3 mm, or deeper down the wall
+        h = (-(cp - delta + rng.uniform(0.0, min(delta, cp))), -rng.uniform(0.0, 3e-3), -rng.uniform(3e-3, 0.05),
+             -rng.uniform(0.0, 3e-3))[seg % 4]
+        e, angle = rng.uniform(0, 2e-4) * (seg % 3 != 0), rng.uniform(0, 2 * math.pi)
+        tilt = rng.normal(0, 1e-3, 2) * (seg % 2)
+        twist = _twist(rng, 10 ** rng.uniform(-5, -1))
+        dh = rng.normal(0, 5e-6)
+        for i in range(int(rng.integers(5, 25))):
+            T = tb.pose_above(world, pair, h + i * dh, (e * math.cos(angle), e * math.sin(angle)), tilt)
+            twins.step(T, twist, keep=rng.uniform() < 0.2)
+    twins.check_kept()
+    features = {c.source.rsplit("/", 1)[1] for cs in twins.seen for c in cs}
+    lead_in = "peg_chamfer" if delta < cp else "top_face"  # wider than the chamfer: the tip face lands on the top
+    assert {"press_fit", lead_in, "peg_side", "wall"} <= features, features
+    press = [c for cs in twins.seen for c in cs if c.source.endswith("/press_fit")]
+    assert any(not c.sliding for c in press) and (oversize > 1e-5 or any(c.sliding for c in press))
+
+
 # --- geometry alone: the kernel's hits against PegInHole.hits over random poses -----------------------------
 @needs_kernel
-@pytest.mark.parametrize("through", [False, True])
-def test_kernel_hits_equal_peg_in_hole_hits_over_random_poses(package, through):
+@pytest.mark.parametrize("through, oversize", [(False, 0.0), (True, 0.0), (False, 4e-4), (True, 3e-3)])
+def test_kernel_hits_equal_peg_in_hole_hits_over_random_poses(package, through, oversize):
     world, inserts = package
+    peg = inserts["big_rotor"]["parameters"]["peg_diameter"]
+    clearance = {"hole_diameter": peg - oversize} if oversize else {}
     pair = tb.package_pair(inserts["big_rotor"], hole_chamfer=1e-3, through=through, hole_depth=0.05,
-                           peg_length=0.12, face_points=5)
+                           peg_length=0.12, face_points=5, **clearance)
     pair.bind(world)
     kernel = compiled.module().PegHoleKernel(**pair.kernel_args())
     keys, sources = pair.kernel_keys(), pair.kernel_sources()
     T_hole = np.array(world.part("housing").pose.matrix(), dtype=float)
-    rng = np.random.default_rng(3 if through else 4)
+    rng = np.random.default_rng((3 if through else 4) + int(oversize * 1e4))
     seen: set[str] = set()
-    for _ in range(4000):
-        h = rng.uniform(-pair.hole_depth - 0.02, 0.005)
+    for _ in range(600 if oversize else 4000):
+        h = rng.uniform(-pair.hole_depth - 0.02, 0.005) if not oversize or rng.uniform() < 0.3 else \
+            rng.uniform(-4e-3, 5e-4)  # an oversize peg stays near the mouth
         e = rng.uniform(0, 2e-3) * (1 if rng.uniform() < 0.7 else 8)
         angle = rng.uniform(0, 2 * math.pi)
         T = tb.pose_above(world, pair, h, (e * math.cos(angle), e * math.sin(angle)), rng.normal(0, 3e-3, 2))
@@ -298,6 +334,8 @@ def test_kernel_hits_equal_peg_in_hole_hits_over_random_poses(package, through):
             _close(g[6], r[6], "depth", 1e-6)
             seen.add(r[8].rsplit("/", 1)[1])
     expected = {"wall", "chamfer", "top_face", "peg_side", "peg_chamfer"} | (set() if through else {"bottom"})
+    if oversize:
+        expected = {"wall", "chamfer", "top_face", "peg_side", "peg_chamfer", "press_fit"}
     assert expected <= seen, seen
 
 
