@@ -7,8 +7,9 @@
 is stepped through every phase of an insertion, 64 poses each (depths along the bore): above the mouth,
 clear inside the bore, one-point wall contact (the tip), two-point contact (tip on one wall, mouth edge
 on the other side: the insertion's steady state), and resting on the bottom (the tip face on the bottom
-and the tip ring on the wall). The baseline is python-fcl mesh-mesh collide on the package meshes for
-the two-point poses. `contact_step_us` is the two-point phase (the figure the older runs reported).
+and the tip ring on the wall); and `press_fit`: a peg 0.01 mm wider than its bore, 0.1-0.3 mm in (8 ring
+samples of the mouth edge and of the chamfer-top ring, and the press fit's 4 points). The baseline is
+python-fcl mesh-mesh collide on the package meshes for the two-point poses. `contact_step_us` is the two-point phase (the figure the older runs reported).
 
 Each phase is timed through the compiled kernel (the default path, when it is built) and, in the same run,
 through the pure-Python path (`compiled=False`), its baseline: `phases_us[phase]["python"]` and
@@ -53,15 +54,24 @@ def _phases(world, pair) -> dict[str, list[np.ndarray]]:
     }
 
 
+def _press_fit_poses(world, pair) -> list[np.ndarray]:
+    """64 poses of a 0.01 mm oversize peg pressed 0.1-0.3 mm into its bore, slightly off the axis."""
+    return [tb.pose_above(world, pair, -pair.peg_chamfer - d, (2e-6, 0.0)) for d in np.linspace(1e-4, 3e-4, 64)]
+
+
 def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
     world, inserts = tb.package_world()
-    pair = tb.package_pair(inserts["big_rotor"])
+    task = inserts["big_rotor"]
+    pair = tb.package_pair(task)
+    oversize = dict(hole_diameter=task["parameters"]["peg_diameter"] - 1e-5)  # the press-fit phase's bore
     away = np.eye(4)
     away[:3, 3] = (0.0, 1.0, 0.5)
     analytic = ContactModel(world, ContactParams(), [pair])  # compiled when the kernel is built
-    python = ContactModel(world, ContactParams(), [tb.package_pair(inserts["big_rotor"])], compiled=False)
+    python = ContactModel(world, ContactParams(), [tb.package_pair(task)], compiled=False)
     meshes = ContactModel(world, ContactParams(max_contacts=64))
-    for m in (analytic, python, meshes):
+    press = {"compiled": ContactModel(world, ContactParams(), [tb.package_pair(task, **oversize)]),
+             "python": ContactModel(world, ContactParams(), [tb.package_pair(task, **oversize)], compiled=False)}
+    for m in (analytic, python, meshes, *press.values()):
         for i, part in enumerate(("lid", "small_rotor")):  # out of the way, as on the cell's shelf
             T_away = away.copy()
             T_away[0, 3] = 0.4 * i
@@ -69,14 +79,15 @@ def run(log: Callable[[str], None] = print, repeats: int = 4000) -> dict:
         m.set_held("big_rotor")
     twist = np.array([0.0, 0.0, -0.03, 0.0, 0.0, 0.0])
     T_hole = analytic.part_pose("housing")
-    phases = _phases(world, pair)
+    phases = {**_phases(world, pair), "press_fit": _press_fit_poses(world, pair)}
     path = "compiled kernel" if analytic.compiled else f"pure Python ({_compiled.unavailable_reason()})"
     figures: dict = {"compiled": analytic.compiled, "phases_us": {}}
     log(f"contact bench: the big rotor, {len(phases)} phases x 64 poses, {repeats} steps each, through the {path}, "
         f"beside the pure-Python path")
     for name, poses in phases.items():
         timed = {}
-        for label, model in (("compiled", analytic), ("python", python)):
+        models = press if name == "press_fit" else {"compiled": analytic, "python": python}
+        for label, model in models.items():
             model.reset()
             n = float(np.mean([len(model.step(T, twist, 1e-3).contacts) for T in poses]))
             it = iter(range(10**9))
