@@ -90,6 +90,32 @@ def _tuning(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robustness(args: argparse.Namespace) -> int:
+    from assembly_service.campaigns.robustness import run_robustness
+    from assembly_service.campaigns.spec import Perturbation
+
+    try:
+        perturbation = Perturbation(presentation_mm=args.presentation_mm, presentation_deg=args.presentation_deg,
+                                    mu_scale=args.mu_scale)
+        with open_executor(args.scheduler, args.workers) as (executor, slots):
+            doc = run_robustness(args.assembly, args.runs, perturbation, args.seed, Path(args.output), executor, slots,
+                                 capture_runs=args.capture_runs, progress=not args.no_progress)
+    except (ResultsError, CampaignError, OSError, ValueError) as exc:
+        return _fail("robustness", exc)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    print(f"{doc['successes']}/{doc['runs']} runs succeeded: {doc['success_rate']:.3f} "
+          f"(95 % Wilson lower bound {doc['wilson95_low']:.3f})")
+    for event, n in doc["by_event"].items():
+        print(f"  failure {event}: {n}")
+    if "capture_range" in doc:
+        print("capture range: " + ", ".join(f"{c['size_mm']:g} mm {c['success_rate']:.2f}" for c in doc["capture_range"]))
+        c50 = doc["capture_50_mm"]
+        print("success stays above 50 % over the sweep" if c50 is None else f"success drops below 50 % at {c50:.2f} mm")
+    return 0
+
+
 def _backend_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, help="local process pool size (default: the CPUs this process may use)")
     p.add_argument("--scheduler", metavar="tcp://HOST:8786", help="run on this Dask distributed scheduler instead")
@@ -118,3 +144,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     tun.add_argument("--rulebase-out", help="where to write the tuned rule base (default: in the output directory)")
     _backend_args(tun)
     tun.set_defaults(handler=_tuning)
+    rob = cmds.add_parser("robustness", help="the whole plan under presentation errors and mu changes, and the capture range")
+    rob.add_argument("--assembly", default="compressor", help="a sample assembly in cad_samples/ (default: compressor)")
+    rob.add_argument("--runs", type=int, default=100, help="runs of the whole plan (default: 100)")
+    rob.add_argument("--presentation-mm", type=float, default=1.0, help="presentation error, ± mm (default: 1)")
+    rob.add_argument("--presentation-deg", type=float, default=1.0, help="presentation error, ± degrees (default: 1)")
+    rob.add_argument("--mu-scale", type=float, default=0.3, help="friction, relative ± (default: 0.3)")
+    rob.add_argument("--seed", type=int, default=0)
+    rob.add_argument("--capture-runs", type=int, default=0, metavar="N",
+                     help="also sweep the presentation error over 0..4 mm, N runs per size (default: no sweep)")
+    rob.add_argument("-o", "--output", default="out/robustness", help="directory for the results (resumable)")
+    _backend_args(rob)
+    rob.set_defaults(handler=_robustness)

@@ -1,0 +1,58 @@
+"""Robustness: the whole plan under part-presentation errors (uniform within the bounds) with μ ±30 %, and the
+capture range, success against the size of the presentation error swept from 0 to 4 mm."""
+from __future__ import annotations
+
+import json
+from concurrent.futures import Executor
+from pathlib import Path
+from typing import Any
+
+from assembly_service.campaigns.record import TrialRecord
+from assembly_service.campaigns.report import capture_range, fifty_percent_size, plot_capture_range, write_report
+from assembly_service.campaigns.runner import run_campaign
+from assembly_service.campaigns.spec import CampaignSpec, Perturbation
+from assembly_service.campaigns.stats import count_events, rate
+from fuzzy.io import write_atomic
+
+CAPTURE_SIZES_MM = (0.0, 1.0, 2.0, 3.0, 4.0)
+
+
+def robustness_spec(assembly: str, runs: int, perturbation: Perturbation, seed: int) -> CampaignSpec:
+    return CampaignSpec(name=f"robustness-{assembly}", kind="plan", assembly=assembly, trials=runs, seed=seed,
+                        perturbation=perturbation, params={"assembly": assembly})
+
+
+def capture_spec(assembly: str, runs_per_size: int, perturbation: Perturbation, seed: int,
+                 sizes_mm: tuple[float, ...] = CAPTURE_SIZES_MM) -> CampaignSpec:
+    return CampaignSpec(name=f"capture-{assembly}", kind="plan", assembly=assembly, trials=runs_per_size,
+                        seed=seed + 1, perturbation=perturbation, params={"assembly": assembly},
+                        grid={"presentation_mm": list(sizes_mm)})
+
+
+def figures(records: list[TrialRecord], perturbation: Perturbation) -> dict[str, Any]:
+    r = rate(rec.success for rec in records)
+    return {"runs": r["n"], "successes": r["successes"], "success_rate": r["success_rate"],
+            "wilson95_low": r["wilson95_low"], "wilson95_high": r["wilson95_high"],
+            "by_event": count_events(rec.event for rec in records),
+            "perturbation": perturbation.model_dump(exclude_defaults=False),
+            "attempts_per_run": sum(rec.attempts for rec in records) / max(1, len(records))}
+
+
+def run_robustness(assembly: str, runs: int, perturbation: Perturbation, seed: int, out_dir: Path,
+                   executor: Executor, slots: int, capture_runs: int = 0, progress: bool = True) -> dict[str, Any]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    spec = robustness_spec(assembly, runs, perturbation, seed)
+    records = run_campaign(spec, out_dir / "robustness.jsonl", executor, slots, progress)
+    doc = figures(records, perturbation)
+    doc["report"] = write_report(records, out_dir / "report")["files"]
+    if capture_runs:
+        cap = run_campaign(capture_spec(assembly, capture_runs, perturbation, seed), out_dir / "capture.jsonl",
+                           executor, slots, progress)
+        curve = capture_range(cap)
+        doc["capture_range"] = curve
+        doc["capture_50_mm"] = fifty_percent_size(curve)
+        doc["capture_plot"] = str(plot_capture_range(curve, out_dir / "capture_range.png",
+                                                     title=f"{assembly}: success against presentation error"))
+    doc["results"] = str(out_dir / "robustness.jsonl")
+    write_atomic(out_dir / "robustness.json", json.dumps(doc, indent=2) + "\n")
+    return doc
