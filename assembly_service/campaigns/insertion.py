@@ -130,7 +130,8 @@ def run_insertion(trial: TrialInput) -> TrialRecord:
     sim = Simulator(robot, truth, q0, SimConfig(seed=trial.seed), contact=contact, sensor=sensor)
     runner = SkillRunner(sim, robot, world=belief)  # the robot knows the nominal grasp, not the error
     grasp = runner.run(L.close_gripper())
-    insert = (runner.run(L.cylinder_insert("peg_tip", force, dither, depth=geometry.length_mm / 1000, hole_frame="bore",
+    seat = geometry.length_mm / 1000 - chamfer(geometry)  # the task frame's depth below the mouth, seated
+    insert = (runner.run(L.cylinder_insert("peg_tip", force, dither, depth=seat, hole_frame="bore",
                                            timeout=float(prm.get("timeout_s", 20.0))))
               if grasp.ok else grasp)
     ok = grasp.ok and insert.ok

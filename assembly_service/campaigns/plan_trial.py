@@ -46,7 +46,7 @@ def scenario_for(trial: TrialInput) -> Scenario:
 
 
 def _presentation_mm(sampled: dict[str, Any], parts: set[str]) -> float:
-    """The largest drawn lateral presentation error of the loose parts, mm."""
+    """The largest drawn lateral presentation error of the parts the trial moves, mm."""
     drawn = sampled.get("parts", {})
     return max((math.hypot(d["dx_m"], d["dy_m"]) * 1000 for p, d in drawn.items() if p in parts), default=0.0)
 
@@ -94,8 +94,8 @@ def run_plan_trial(trial: TrialInput) -> TrialRecord:
                                 peak_force_n=peak, attempts=attempts,
                                 pose_error=PoseError(position_m=pe["position_m"], angle_rad=pe["angle_rad"]) if pe else None,
                                 trace=_trace(mine, outcome.setpoint_n) if status == "failed" else None))
-    loose = {p.name for p in world.parts if not p.fixed}
+    moved = {t.moving_part for t in tasks}
     sampled = ex.cs.truth.sampled
     return TrialRecord(index=trial.index, seed=trial.seed, params=trial.params, sampled=sampled,
-                       perturbation_size_mm=_presentation_mm(sampled, loose),
+                       perturbation_size_mm=_presentation_mm(sampled, moved),
                        success=all(t.status == "succeeded" for t in tasks), event=first_failure, tasks=tasks)

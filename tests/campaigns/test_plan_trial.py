@@ -1,0 +1,44 @@
+"""The plan trial runs the plan's machines through the executor under a scenario draw, and records them."""
+import pytest
+
+from assembly_service.campaigns.robustness import capture_spec, figures, robustness_spec
+from assembly_service.campaigns.spec import Perturbation, TrialInput
+from assembly_service.campaigns.trials import run_trial
+
+
+def _lid(seed: int, **ranges) -> TrialInput:
+    return TrialInput(index=0, kind="plan", seed=seed, perturbation=Perturbation(**ranges),
+                      params={"assembly": "compressor", "tasks": ["place_lid"]})
+
+
+@pytest.fixture(scope="module")
+def lid_record():
+    return run_trial(_lid(4, presentation_mm=1.0, presentation_deg=1.0, mu_scale=0.3))
+
+
+def test_the_lid_is_placed_under_a_presentation_error(lid_record):
+    assert lid_record.success and lid_record.event is None
+    [task] = lid_record.tasks
+    assert task.task == "place_lid" and task.status == "succeeded" and task.attempts[0].ok
+    assert task.pose_error.position_m < 2e-3 and task.peak_force_n > 5.0  # it was set down on the housing
+    lid = lid_record.sampled["parts"]["lid"]
+    # the size is the lateral presentation error of the parts the trial moved: here the lid's
+    assert lid_record.perturbation_size_mm == pytest.approx((lid["dx_m"] ** 2 + lid["dy_m"] ** 2) ** 0.5 * 1000)
+    assert 0 < lid_record.perturbation_size_mm <= 2 ** 0.5
+
+
+def test_a_plan_trial_is_a_pure_function_of_its_input(lid_record):
+    again = run_trial(_lid(4, presentation_mm=1.0, presentation_deg=1.0, mu_scale=0.3))
+    assert again.model_dump() == lid_record.model_dump()
+
+
+def test_robustness_specs_and_figures(lid_record):
+    spec = robustness_spec("compressor", 3, Perturbation(presentation_mm=1, mu_scale=0.3), seed=2)
+    assert [t.params for t in spec.expand()] == [{"assembly": "compressor"}] * 3
+    sweep = capture_spec("compressor", 2, Perturbation(presentation_mm=1), seed=2)
+    assert [t.params["presentation_mm"] for t in sweep.expand()] == [0, 0, 1, 1, 2, 2, 3, 3, 4, 4]
+    failed = lid_record.model_copy(update={"success": False, "event": "insertion_failed"})
+    doc = figures([lid_record, failed], Perturbation(presentation_mm=1, mu_scale=0.3))
+    assert (doc["runs"], doc["successes"], doc["success_rate"]) == (2, 1, 0.5)
+    assert doc["by_event"] == {"insertion_failed": 1} and doc["perturbation"]["mu_scale"] == 0.3
+    assert 0 < doc["wilson95_low"] < 0.5
