@@ -3,7 +3,8 @@
 The plan is made once per worker process from the named sample assembly (planning is deterministic), the
 world model is the belief, and the scenario (skills.scenario) perturbs only the simulator's truth. The executor
 runs with the planner's recovery policy (re-localise with the camera, retry with less force and more dither,
-the alternative skill); nothing here reads the truth except the scoring the executor does at the end.
+the alternative skill), after a localisation step: the camera locates each presented part before the run
+(`localise`, on by default). Nothing here reads the truth except the scoring the executor does at the end.
 """
 from __future__ import annotations
 
@@ -51,6 +52,14 @@ def _presentation_mm(sampled: dict[str, Any], parts: set[str]) -> float:
     return max((math.hypot(d["dx_m"], d["dy_m"]) * 1000 for p, d in drawn.items() if p in parts), default=0.0)
 
 
+def localise_presented(ex: Executor, parts: list[str]) -> None:
+    """The cell's vision step before the run: the camera (its own noise) locates each part on its presentation,
+    and the estimate becomes the belief the grasps resolve against (never the simulator's truth)."""
+    for part in dict.fromkeys(parts):
+        T = ex.runner.locate(part)
+        ex.stream.event(0.0, None, None, "localised", {"part": part, "xyz": [round(float(v), 7) for v in T[:3, 3]]})
+
+
 def _task_samples(samples: list[dict], task: str) -> list[dict]:
     return [s for s in samples if s.get("task") == task]
 
@@ -72,6 +81,8 @@ def run_plan_trial(trial: TrialInput) -> TrialRecord:
     tasks = [t for t in execution_tasks(pkg, plan) if only is None or t.task.split(":")[0] in only]
     ex = Executor(world, tasks, HOME_Q, seed=trial.seed, scenario=scenario_for(trial),
                   recover=recovery_policy(plan), max_attempts=int(trial.params.get("max_attempts", MAX_ATTEMPTS)))
+    if trial.params.get("localise", True):
+        localise_presented(ex, [t.moving_part for t in tasks])
     ex.run()
     samples = ex.stream.snapshot("sample")
     tasks, first_failure = [], None
