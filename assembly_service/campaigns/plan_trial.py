@@ -78,17 +78,20 @@ def run_plan_trial(trial: TrialInput) -> TrialRecord:
     """Run the whole plan once (see the module docstring); a pure function of the trial input."""
     pkg, plan, world = planned(str(trial.params["assembly"]))
     only = trial.params.get("tasks")  # a subset of the plan's tasks (in plan order), e.g. for a short test
-    tasks = [t for t in execution_tasks(pkg, plan) if only is None or t.task.split(":")[0] in only]
-    ex = Executor(world, tasks, HOME_Q, seed=trial.seed, scenario=scenario_for(trial),
+    to_run = [t for t in execution_tasks(pkg, plan) if only is None or t.task.split(":")[0] in only]
+    ex = Executor(world, to_run, HOME_Q, seed=trial.seed, scenario=scenario_for(trial),
                   recover=recovery_policy(plan), max_attempts=int(trial.params.get("max_attempts", MAX_ATTEMPTS)))
     if trial.params.get("localise", True):
-        localise_presented(ex, [t.moving_part for t in tasks])
+        localise_presented(ex, [t.moving_part for t in to_run])
     ex.run()
-    samples = ex.stream.snapshot("sample")
+    samples, events = ex.stream.snapshot("sample"), ex.stream.snapshot("event")
     tasks, first_failure = [], None
     for outcome in ex.plan_outcomes():
         mine = _task_samples(samples, outcome.task)
-        peak = max((float(np.linalg.norm(s["wrench_task"][:3])) for s in mine), default=0.0)
+        # the 50 Hz samples, and the axial force each state ended with (a guarded stop lasts less than a sample)
+        peak = max([float(np.linalg.norm(s["wrench_task"][:3])) for s in mine]
+                   + [abs(float(e["values"]["force_z"])) for e in _task_samples(events, outcome.task)
+                      if "force_z" in e.get("values", {})], default=0.0)
         attempts = [Attempt(event=str(a.get("event") or a.get("end_state")), ok=a.get("end_state") == "done",
                             reason=str(a.get("why", "")), params={"recovery": a.get("recovery"),
                                                                   "composed_skill": a.get("composed_skill")})
@@ -105,7 +108,7 @@ def run_plan_trial(trial: TrialInput) -> TrialRecord:
                                 peak_force_n=peak, attempts=attempts,
                                 pose_error=PoseError(position_m=pe["position_m"], angle_rad=pe["angle_rad"]) if pe else None,
                                 trace=_trace(mine, outcome.setpoint_n) if status == "failed" else None))
-    moved = {t.moving_part for t in tasks}
+    moved = {t.moving_part for t in to_run}
     sampled = ex.cs.truth.sampled
     return TrialRecord(index=trial.index, seed=trial.seed, params=trial.params, sampled=sampled,
                        perturbation_size_mm=_presentation_mm(sampled, moved),
