@@ -100,7 +100,7 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
                                  composed_skill=machine, tool_change_skill=changer))
     stability = assess(pkg, precedence, seq.order, cell)
     warnings += [f"part '{s.part}' {s.detail}" for s in stability.parts if s.held_from is not None]
-    warnings += [f"after step {s.index} ('{s.task}'): {', '.join(map(repr, s.unsupported))} not connected to a fixed "
+    warnings += [f"after step {s.index + 1} ('{s.task}'): {', '.join(map(repr, s.unsupported))} not connected to a fixed "
                  f"part" for s in stability.steps if s.unsupported]
     return Plan(assembly=pkg.name, cell=cell, rules=rules, sequence=seq.order, sequence_choice=seq,
                 feasible_sequences=precedence.feasible_sequences, entries=entries, stability=stability,

@@ -1,5 +1,7 @@
 """Is the partial assembly standing after each step of the sequence, and which parts must be held?
 
+Indices (`index`, `held_from`, `held_until`) count from 0; the messages number steps from 1, as `arbench plan`.
+
 After each step, every placed part must be connected to a fixed part (or to a part present from the
 start) through the fixed parts of the tasks done so far. A placed part needs holding when gravity
 would take it off its place:
@@ -108,10 +110,10 @@ def assess(pkg: AssemblyPackage, precedence: PrecedenceGraph, order: Sequence[st
             if drops and trappers:
                 entry.trapped_by = trappers[0][1]
                 entry.held_until = trappers[0][0] - 1
-                entry.detail = (f"needs holding from step {entry.held_from} ('{name}') to step {entry.held_until}, "
-                                f"until '{entry.trapped_by}' traps it")
+                entry.detail = (f"needs holding from step {entry.held_from + 1} ('{name}') to step "
+                                f"{entry.held_until + 1}, until '{entry.trapped_by}' traps it")
             else:
-                entry.detail = (f"needs holding from step {entry.held_from} ('{name}') to the end: its seat is "
+                entry.detail = (f"needs holding from step {entry.held_from + 1} ('{name}') to the end: its seat is "
                                 f"{math.degrees(tilt):.0f} deg from up and no fit or later part holds it")
         parts.append(entry)
     steps: list[StabilityStep] = []

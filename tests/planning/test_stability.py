@@ -24,7 +24,7 @@ def test_a_part_on_a_wall_needs_holding_to_the_end():
                                                                      ("block", "nothing", 90.0)]
     assert [st.needs_holding for st in s.steps] == [[], ["block"]]
     assert s.needs_holding == ["block"] and all(st.unsupported == [] for st in s.steps)
-    assert any("part 'block' needs holding from step 1 ('place_block') to the end" in w for w in plan.warnings)
+    assert any("part 'block' needs holding from step 2 ('place_block') to the end" in w for w in plan.warnings)
 
 
 def test_gravity_of_the_cell_decides_what_is_up():
