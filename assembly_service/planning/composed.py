@@ -17,6 +17,7 @@ from skills.composed import ComposedSkillError, ComposedSkillSpec
 from skills.world import Pose
 
 STAND_CLEARANCE = 0.10   # m the flange stays above a tool stand before docking
+SEAT_FRACTION = 0.98     # the seat push stops at this share of |F_z,des| (the force rises ~0.2 N a step at the bottom)
 
 
 def _pose(p) -> dict:
@@ -45,7 +46,8 @@ def task_machine(choice: SkillChoice, app: ApplicationParameters, process: Proce
         if process is None:
             raise PlanningError(f"task '{task}': grasp_and_insert needs process parameters")
         values |= {"insertion_force": process.insertion_force, "dither_amplitude": process.dither_amplitude,
-                   "dither_frequency": rules.dither_frequency, "insertion_length": app.insertion_length}
+                   "dither_frequency": rules.dither_frequency, "insertion_length": app.insertion_length,
+                   "seat_force": SEAT_FRACTION * abs(process.insertion_force)}
     elif choice.skill == "grasp_and_insert_position":
         values |= {"assembled_offset": _pose(app.assembled_pose), "insertion_speed": rules.position_insertion_speed}
     elif choice.skill == "grasp_and_screw":

@@ -1,7 +1,8 @@
-"""Fixed chains of atomic skills for tests, benchmarks and the recorded traces.
+"""Fixed chains of atomic skills for the control tests, the control benchmark and the recorded trace only.
 
-This is NOT the composed-skill state machine (that is the next layer): it is the happy path of
-grasp_and_insert / grasp_and_place as a list, run until the first failure event.
+What runs a plan is the composed-skill state machine (`skills/composed/`, run by `skills/executor/`); this
+is the happy path of grasp_and_insert / grasp_and_place as a list, run until the first failure event, so the
+control layer can be tested and benchmarked without the machines.
 """
 from __future__ import annotations
 

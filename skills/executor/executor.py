@@ -207,7 +207,8 @@ class Executor:
             self._state = outcome.state = name
             self._event("state_entered", skill=state.skill, attempt=attempt)
             event, values = self._run_state(machine, state, overrides.get(name), attempt)
-            if state.skill == "cylinder_insert" or (state.skill == "guarded_cartesian" and event == "contact"):
+            if state.skill in ("cylinder_insert", "screw_insert") or (state.skill == "guarded_cartesian"
+                                                                    and event == "contact"):
                 outcome.final_axial_force_n = values.get("force_z")
             self._event(event, **values)
             last = {"event": event, "state": name, **values}

@@ -63,7 +63,8 @@ def test_the_compressor_succeeds_on_all_three_tasks(compressor_run):
         assert t["pose_error"]["position_m"] < 1e-3 and t["pose_error"]["angle_rad"] < math.radians(0.2), t
         assert t["duration_s"] > 0
     rotors = body["tasks"][:2]
-    assert all(t["setpoint_n"] < -25 and t["final_axial_force_n"] < 0 for t in rotors)
+    for t in rotors:  # seated: the axial force reaches the fuzzy setpoint (paper 4, Fig. 7)
+        assert t["setpoint_n"] < -25 and abs(t["final_axial_force_n"] - t["setpoint_n"]) <= 0.1 * abs(t["setpoint_n"])
 
 
 def test_events_replay_from_the_start_for_a_late_client(served, compressor_run):

@@ -32,7 +32,8 @@ def test_grasp_and_insert_runs_the_papers_event_chain():
         name = ok.to
     assert chain == [("pregrasp", "move_cartesian"), ("grasp", "move_cartesian"), ("close", "close_gripper"),
                      ("postgrasp", "move_cartesian"), ("prehole", "move_cartesian"), ("approach", "guarded_cartesian"),
-                     ("insert", "cylinder_insert"), ("release", "open_gripper"), ("retract", "move_cartesian")]
+                     ("insert", "cylinder_insert"), ("seat", "guarded_cartesian"), ("release", "open_gripper"),
+                     ("retract", "move_cartesian")]
 
 
 def test_the_registry_names_the_events_the_built_specs_raise():
@@ -126,7 +127,7 @@ def test_set_parameter_action_names_a_real_parameter_of_a_real_state():
 def test_a_bound_state_builds_its_atomic_skill():
     m = composed.get("grasp_and_insert").bind({
         "grasp_frame": "g", "task_frame": "t", "fixed_frame": "h", "insertion_force": -31.0, "dither_amplitude": 1.1,
-        "insertion_length": 0.19, **{k: {"xyz": [0, 0, 0.05], "wxyz": [1, 0, 0, 0]} for k in (
+        "insertion_length": 0.19, "seat_force": 30.0, **{k: {"xyz": [0, 0, 0.05], "wxyz": [1, 0, 0, 0]} for k in (
             "pregrasp_offset", "grasp_offset", "postgrasp_offset", "retract_offset", "prehole_offset")}})
     assert m.unbound() == []
     spec = m.atomic("insert")

@@ -77,3 +77,25 @@ def test_pause_resume_step_and_abort_during_an_insertion(compressor_planned):
     assert ex.sim.held == "small_rotor" and ex.sim.gripper.state == "closed"  # ended safe: the gripper holds
     with pytest.raises(ControlConflict):
         control.command("resume")
+
+
+def test_a_hole_2_mm_off_in_the_truth_ends_in_an_error_state_and_the_recovery_seats_the_rotor(compressor_planned):
+    from assembly_service.execution.recovery import recovery_policy
+    from skills.scenario import Scenario
+
+    _, plan, world, tasks = compressor_planned
+    off = Scenario(offsets={"housing": {"xyz": [0.002, 0.0, 0.0], "wxyz": [1.0, 0.0, 0.0, 0.0]}})
+    ex = Executor(world, tasks[:1], HOME_Q, scenario=off, recover=recovery_policy(plan))
+    [outcome] = ex.run()
+    events = ex.stream.snapshot("event")
+    first, second = outcome.attempts
+    assert first["end_state"] in ("insertion_failed", "insertion_stalled", "excess_force", "no_contact")
+    failed = next(r for r in events if r["event"] == "task_failed")
+    assert failed["values"]["error_state"] == first["end_state"] and failed["values"]["reason"]
+    recovery = next(r for r in events if r["event"] == "recovery")
+    assert recovery["values"]["kind"] == "retry_adjusted" and "re-localise 'housing'" in recovery["values"]["why"]
+    relocalised = next(r for r in events if r["event"] == "relocalised")
+    assert relocalised["values"]["moved_m"] == pytest.approx(0.002, abs=3e-4)  # the camera found the hole 2 mm off
+    assert second["start_state"] == "prehole" and second["recovery"] == "retry_adjusted"
+    assert outcome.status == "succeeded" and second["end_state"] == "done"
+    assert outcome.pose_error["position_m"] < 1e-3

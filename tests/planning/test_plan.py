@@ -64,10 +64,10 @@ def test_compressor_machines_reference_frames_by_name(compressor_plan, compresso
     machine = rotor.composed_skill
     assert machine.name == "grasp_and_insert" and machine.unbound() == []
     assert [s.name for s in machine.states] == ["pregrasp", "grasp", "close", "postgrasp", "prehole", "approach",
-                                                "insert", "release", "retract"]
+                                                "insert", "seat", "release", "retract"]
     assert [s.skill for s in machine.states] == [
         "move_cartesian", "move_cartesian", "close_gripper", "move_cartesian", "move_cartesian", "guarded_cartesian",
-        "cylinder_insert", "open_gripper", "move_cartesian"]
+        "cylinder_insert", "guarded_cartesian", "open_gripper", "move_cartesian"]
     assert machine.parameters["symmetric"] is True
     app = rotor.application_parameters
     assert app.grasp_frame == "small_rotor_grasp" and app.presentation_frame == "feeder_small_rotor"
