@@ -10,6 +10,7 @@ from arbench_workbench.core.frames import (
     make_grasp_frame,
     make_part_frame,
     rebind,
+    rebind_to,
     set_frame_offset,
     set_symmetry,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "make_suggested_task",
     "make_task",
     "rebind",
+    "rebind_to",
     "set_frame_offset",
     "set_precedence",
     "scale_summary",

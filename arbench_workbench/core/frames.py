@@ -308,6 +308,7 @@ def _apply(obj, prim) -> None:
     obj.PoseInPart = pose
     obj.Stale = False
     obj.Problem = ""
+    _set_candidates(obj, [])
     _update_placement(obj)
 
 
@@ -336,26 +337,76 @@ def rebind_frame(obj, shape=None) -> Optional[Problem]:
     if sig is None:
         return _stale(obj, "it has no geometric signature")
     current = _try_classify(obj, shape, name)
-    if current is not None and geometry.same_geometry(sig, geometry.signature(current)):
+    if current is not None and geometry.same_geometry(sig, geometry.signature(current)) and _same_size(
+            sig, geometry.signature(current)):
         best = current
     else:
-        candidates = []
-        for other in geometry.element_names(shape, kind):
-            if not geometry.could_be(shape, other, sig["type"]):
-                continue
-            prim = _try_classify(obj, shape, other)
-            if prim is not None:
-                prim_sig = geometry.signature(prim)
-                if geometry.same_geometry(sig, prim_sig):
-                    candidates.append((geometry.mismatch(sig, prim_sig), other, prim))
+        candidates = _matching(obj, shape, sig, kind)
         if not candidates:
             return _stale(obj, "no {} of part '{}' matches its element {} any more".format(
                 kind.lower(), part.Label, name))
+        whole = [c for c in candidates if _same_size(sig, geometry.signature(c[2]))]
+        if len(candidates) > 1 and not whole:  # the element was split (a groove across a bore): ask the user
+            return _stale(obj, "its element {} was split: {} of part '{}' now share its geometry; "
+                          "Rebind it to one".format(name, ", ".join(c[1] for c in candidates), part.Label),
+                          candidates=[c[1] for c in candidates])
         candidates.sort(key=lambda c: (c[0], c[1]))
         _, name, best = candidates[0]
         obj.SubElement = name
     _apply(obj, best)
     return None
+
+
+SPLIT_SIZE_TOLERANCE = 0.01  # relative: an element this much smaller than it was may be one piece of it
+
+
+def _same_size(sig: dict, other: dict) -> bool:
+    a, b = sig.get("size"), other.get("size")
+    return a is None or b is None or abs(a - b) <= SPLIT_SIZE_TOLERANCE * max(abs(a), 1e-9)
+
+
+def _matching(obj, shape, sig: dict, kind: str) -> list:
+    """(mismatch, element name, primitive) of every element of the same kind with the signature's geometry."""
+    out = []
+    for other in geometry.element_names(shape, kind):
+        if not geometry.could_be(shape, other, sig["type"]):
+            continue
+        prim = _try_classify(obj, shape, other)
+        if prim is not None:
+            prim_sig = geometry.signature(prim)
+            if geometry.same_geometry(sig, prim_sig):
+                out.append((geometry.mismatch(sig, prim_sig), other, prim))
+    return out
+
+
+def rebind_to(frame, subname: str) -> None:
+    """Point a frame at another element of its part (the repair of a stale frame) and refresh its signature.
+
+    Its tasks and precedences stay as they are; a task frame on the same old element moves with it.
+    """
+    if arbench_kind(frame) not in ("feature_frame", "grasp_frame", "task_frame"):
+        raise AnnotationError("'{}' is not a feature, grasp or task frame".format(getattr(frame, "Label", frame)))
+    part = frame.Part
+    if part is None or not part_tree.has_shape(part):
+        raise AnnotationError("frame '{}' has no part to re-bind to".format(frame.Label))
+    try:
+        prim = _classify(frame, geometry.local_shape(part), subname)
+    except Exception as exc:  # ValueError for a bad name, OCC errors on odd geometry
+        raise AnnotationError("part '{}': {} cannot be classified: {}".format(part.Label, subname, exc)) from exc
+    old = frame.SubElement
+    followers = [t.TaskFrame for t in part.Document.Objects if arbench_kind(t) == "task" and t.MovingFrame == frame
+                 and t.TaskFrame is not None and t.TaskFrame.SubElement == old]
+    for f in [frame] + followers:
+        f.SubElement = subname
+        f.Signature = json.dumps(geometry.signature(prim), sort_keys=True)
+        _apply(f, prim)
+
+
+def _set_candidates(obj, names: list) -> None:
+    if names or "Candidates" in obj.PropertiesList:
+        _add(obj, "App::PropertyStringList", "Candidates", "Frame", "elements a stale frame may be re-bound to",
+             read_only=True)
+        obj.Candidates = list(names)
 
 
 def _try_classify(obj, shape, name):
@@ -365,9 +416,10 @@ def _try_classify(obj, shape, name):
         return None
 
 
-def _stale(obj, why: str) -> Problem:
+def _stale(obj, why: str, candidates: Optional[list] = None) -> Problem:
     obj.Stale = True
     obj.Problem = why
+    _set_candidates(obj, candidates or [])
     _update_placement(obj)
     return Problem("error", obj.Name, "frame '{}' lost its element: {}".format(obj.Label, why))
 

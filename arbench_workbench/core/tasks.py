@@ -372,6 +372,21 @@ def _reuse_or_make_frame(part, subname: str):
     return fr.make_feature_frame(part, subname, role="feature")
 
 
+def _refuse_duplicate(doc, moving_part, moving_subname: str, fixed_part, fixed_subname: str) -> None:
+    """The planner takes one task per moving part, and two tasks on one pair of faces are one task twice."""
+    faces = {(moving_part.Name, moving_subname), (fixed_part.Name, fixed_subname)}
+    for t in [o for o in doc.Objects if fr.arbench_kind(o) == "task"]:
+        mf, ff = t.MovingFrame, t.FixedFrame
+        if mf is None or ff is None or mf.Part is None or ff.Part is None:
+            continue
+        if {(mf.Part.Name, mf.SubElement), (ff.Part.Name, ff.SubElement)} == faces:
+            raise AnnotationError("task '{}' already joins {}.{} and {}.{}".format(
+                t.Label, moving_part.Label, moving_subname, fixed_part.Label, fixed_subname))
+        if mf.Part == moving_part:
+            raise AnnotationError("part '{}' is already moved by task '{}'; the planner takes one task per moving "
+                                  "part".format(moving_part.Label, t.Label))
+
+
 def make_task(kind: str, moving_part, moving_subname: str, fixed_part, fixed_subname: str, *,
               name: Optional[str] = None, pitch: Optional[float] = None, grasp=None,
               angular_tolerance: float = ANGULAR_TOLERANCE, distance_tolerance: float = DISTANCE_TOLERANCE):
@@ -385,6 +400,7 @@ def make_task(kind: str, moving_part, moving_subname: str, fixed_part, fixed_sub
     values = compute(kind, moving_part, moving_subname, fixed_part, fixed_subname, pitch=pitch,
                      angular_tolerance=angular_tolerance, distance_tolerance=distance_tolerance)
     doc = moving_part.Document
+    _refuse_duplicate(doc, moving_part, moving_subname, fixed_part, fixed_subname)
     if grasp is None:
         grasps = fr.frames_of(doc, moving_part, ("grasp_frame",))
         grasp = grasps[0] if grasps else None

@@ -84,6 +84,14 @@ def validate(doc, *, refresh: bool = True) -> list:
         for before in task.After:
             if fr.arbench_kind(before) != "task":
                 err(task, "task '{}': '{}' in After is not a task".format(task.Label, before.Label))
+    movers = {}
+    for task in tasks:
+        mf = task.MovingFrame
+        if mf is not None and mf.Part is not None:
+            if mf.Part.Name in movers:
+                err(task, "part '{}' is moved by tasks '{}' and '{}'; the planner takes one task per moving part"
+                    .format(mf.Part.Label, movers[mf.Part.Name].Label, task.Label))
+            movers.setdefault(mf.Part.Name, task)
     cycle = precedence_cycle(tasks)
     if cycle:
         err(cycle[0], "the task precedences form a cycle: {}".format(" -> ".join(t.Label for t in cycle)))

@@ -266,6 +266,23 @@ class EditFrameCommand(_Command):
             FreeCADGui.ActiveDocument.setEdit(frame.Name, 0)
 
 
+class RebindCommand(_Command):
+    name = "ARBench_Rebind"
+    icon = "Rebind"
+    menu_text = "Rebind frame"
+    tooltip = ("Point the selected frame (a stale one, say) at the selected element of its part: its tasks and "
+               "precedences stay, its geometric signature is refreshed")
+
+    select = staticmethod(selection.frame_and_element)
+    select_hint = "select a feature, grasp or task frame and one vertex, edge or face of its part"
+
+    def run(self, doc, picks):
+        frame, element = self.chosen(picks)
+        _core().rebind_to(frame, element.subname)
+        FreeCAD.Console.PrintMessage("ARBench: '{}' now on {}\n".format(frame.Label, element.subname))
+        return frame
+
+
 class ExportCommand(_Command):
     edits_annotations = False
     name = "ARBench_Export"
@@ -342,7 +359,8 @@ class SuggestTasksCommand(_Command):
 
 
 ANNOTATE_COMMANDS = (PartFrameCommand, FeatureFrameCommand, GraspFrameCommand, EditFrameCommand,
-                     InsertTaskCommand, PlaceTaskCommand, ScrewTaskCommand, TaskOrderCommand, SymmetryCommand)
+                     InsertTaskCommand, PlaceTaskCommand, ScrewTaskCommand, TaskOrderCommand, SymmetryCommand,
+                     RebindCommand)
 PACKAGE_COMMANDS = (SuggestTasksCommand, ValidateCommand, ExportCommand, PlanOnServerCommand)
 ALL_COMMANDS = ANNOTATE_COMMANDS + PACKAGE_COMMANDS
 

@@ -111,6 +111,9 @@ class FrameOffsetPanel:
         # undo the command before it, so the panel opens one only when it is sure to change something.)
         doc = self.frame.Document
         typed = self.typed()
+        if self.unchanged(typed):  # OK without a change: the command that made the frame stays one undo step
+            self._close()
+            return True
         try:
             self.apply(self.original)
             doc.openTransaction("Frame offset")
@@ -121,6 +124,17 @@ class FrameOffsetPanel:
             return False
         doc.commitTransaction()
         self._close()
+        return True
+
+    def unchanged(self, typed: dict) -> bool:
+        for prop, value in typed.items():
+            old = self.original[prop]
+            if isinstance(value, FreeCAD.Placement):  # (Placement.isSame is FreeCAD 0.21+)
+                same = (old.Base - value.Base).Length < 1e-9 and old.Rotation.isSame(value.Rotation, 1e-9)
+            else:
+                same = abs(old - value) < 1e-9
+            if not same:
+                return False
         return True
 
     def reject(self):

@@ -135,3 +135,13 @@ def two_tasks(picks: list[Pick]):
     if len(objects) != 2 or len(picks) != 2:
         return None
     return tuple(objects) if all(annotation_kind(o) == "task" for o in objects) else None
+
+
+def frame_and_element(picks: list[Pick]):
+    """(frame, pick of an element of the frame's part): a frame to re-bind and where to, or None."""
+    frames = [p.obj for p in picks if annotation_kind(p.obj) in OFFSET_FRAME_KINDS]
+    elements = [p for p in picks if annotation_kind(p.obj) is None and element_type(p.subname)]
+    if len(picks) != 2 or len(frames) != 1 or len(elements) != 1:
+        return None
+    frame, element = frames[0], elements[0]
+    return (frame, element) if frame.Part is not None and _key(frame.Part) == _key(element.obj) else None

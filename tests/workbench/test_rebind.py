@@ -90,3 +90,34 @@ def test_a_lost_element_goes_stale_keeps_its_pose_and_blocks_the_export(fc, doc,
     doc.getObject("Bore").Radius = 10  # back as it was: the frame finds its face again
     doc.recompute()
     assert not bore.Stale and json.loads(bore.Primitive)["radius"] == 10.0
+
+
+def test_a_split_bore_goes_stale_with_its_candidates_and_rebind_keeps_the_task(fc, doc, body):
+    """A groove across the bore splits its face in two: the frame must not stay silently on one half."""
+    core, Part = fc.core, fc.Part
+    bore = _element(fc, body, "Face", lambda f: isinstance(f.Surface, Part.Cylinder))
+    peg = doc.addObject("Part::Feature", "peg")
+    peg.Shape = Part.makeCylinder(9.95, 40, fc.V(50, 30, 10))
+    doc.recompute()
+    core.make_part_frame(body, fixed=True)
+    task = core.make_task("insert", peg, "Face1", body, bore, name="insert_peg")
+    assert task.InsertionLength == pytest.approx(30.0)
+    groove = body.newObject("PartDesign::SubtractiveCylinder", "Groove")
+    groove.Radius, groove.Height = 12, 2
+    groove.Placement = fc.App.Placement(fc.V(50, 30, 20), fc.App.Rotation())
+    doc.recompute()
+    halves = [f"Face{i + 1}" for i, f in enumerate(_geometry().local_shape(body).Faces)
+              if isinstance(f.Surface, Part.Cylinder) and abs(f.Surface.Radius - 10) < 1e-9]
+    assert len(halves) == 2
+    hole = task.FixedFrame
+    assert hole.Stale and "was split" in hole.Problem and sorted(hole.Candidates) == sorted(halves)
+    assert task.Problem and any(p.severity == "error" and p.object == hole.Name for p in core.validate(doc))
+    lower = min(halves, key=lambda n: _geometry().local_shape(body).Faces[int(n[4:]) - 1].CenterOfMass.z)
+    core.rebind_to(hole, lower)
+    doc.recompute()
+    assert not hole.Stale and hole.SubElement == lower and list(hole.Candidates) == []
+    assert task.FixedFrame == hole and task.Problem == ""
+    assert task.InsertionLength == pytest.approx(10.0)  # the lower half, z 10..20, is what the peg now seats in
+    assert json.loads(hole.Signature)["size"] == pytest.approx(_geometry().local_shape(body).Faces[
+        int(lower[4:]) - 1].Area)  # the signature is refreshed: the next recompute keeps it
+    assert core.validate(doc) == [p for p in core.validate(doc) if p.severity == "warning"]

@@ -154,8 +154,10 @@ def test_make_task_creates_frames_and_recomputes_on_change(fc, board):
     assert core.is_arbench_object(task.MovingFrame, "feature_frame") and task.MovingFrame.Part == peg
     assert core.is_arbench_object(task.TaskFrame, "task_frame")
     assert task.Clearance == pytest.approx(0.1) and task.InsertionLength == pytest.approx(10.0)
-    again = core.make_task("insert", peg, _cyl(fc, peg, 5.0), plate, _cyl(fc, plate, 5.05), name="insert_again")
-    assert again.MovingFrame == task.MovingFrame and again.FixedFrame == task.FixedFrame  # frames are reused
+    before = {o.Name for o in doc.Objects}
+    with pytest.raises(core.AnnotationError, match="task 'insert_peg' already joins"):  # the planner would refuse it
+        core.make_task("insert", peg, _cyl(fc, peg, 5.0), plate, _cyl(fc, plate, 5.05), name="insert_again")
+    assert {o.Name for o in doc.Objects} == before
     peg.Placement = fc.App.Placement(fc.V(0, 0, 15), fc.App.Rotation())  # lift it 5 mm: less overlap
     doc.recompute()
     assert task.InsertionLength == pytest.approx(5.0) and task.Problem == ""

@@ -40,7 +40,8 @@ def test_validate_reports_each_problem(fc, pinned):
     core = fc.core
     core.make_part_frame(plate, fixed=True)
     a = core.make_task("insert", pin, "Face1", plate, hole, name="first")
-    b = core.make_task("insert", pin, "Face1", plate, hole, name="second")
+    pin2 = add_part(fc, doc, "pin2", fc.Part.makeCylinder(2.9, 20), fc.App.Placement(fc.V(0, 0, -14), fc.App.Rotation()))
+    b = core.make_task("insert", pin2, "Face1", plate, hole, name="second")
     core.set_precedence(a, b)
     core.set_precedence(b, a)
     problems = core.validate(doc)
@@ -58,6 +59,9 @@ def test_validate_reports_each_problem(fc, pinned):
     assert any(p.severity == "error" and "the name 'plate' is used by" in p.message for p in core.validate(doc))
     with pytest.raises(core.AnnotationError, match="cannot precede itself"):
         core.set_precedence(a, a)
+    b.MovingFrame = a.MovingFrame  # edited in the property view: two tasks now move one part
+    assert any(p.severity == "error" and "is moved by tasks 'first' and 'second'" in p.message
+               for p in core.validate(doc))
 
 
 def test_validate_refreshes_tasks_that_no_longer_fit(fc, pinned):

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.freecad
 
 SELECTION_COMMANDS = ["ARBench_PartFrame", "ARBench_FeatureFrame", "ARBench_GraspFrame", "ARBench_EditFrame",
                       "ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask", "ARBench_TaskOrder",
-                      "ARBench_Symmetry"]
+                      "ARBench_Symmetry", "ARBench_Rebind"]
 DOCUMENT_COMMANDS = ["ARBench_SuggestTasks", "ARBench_Validate", "ARBench_Export", "ARBench_PlanOnServer"]
 ALL_COMMANDS = SELECTION_COMMANDS + DOCUMENT_COMMANDS
 TASKS = ["ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask"]
@@ -130,6 +130,10 @@ def test_frame_offset_panel_edits_the_offset(gui):
     assert ff["dialog_open"] and ff["panel_found"] and ff["panel_fields"] == 7
     assert ff["ok_button_found"] and not ff["dialog_open_after_ok"]
     assert ff["undo_names"] == ["Frame offset", "Feature frame"]  # each its own undo step
+    plain = steps(gui, "feature_frame_ok_without_change_is_one_undo_step")
+    assert plain["ok_button_found"] and plain["undo_names"] == ["Feature frame", "Frame offset"]  # no extra step
+    rb = steps(gui, "rebind_frame_through_gui")
+    assert rb["active"] and rb["primitive"] == "plane" and rb["undo_names"] == ["Rebind frame"]
     assert ff["offset"]["base"] == pytest.approx([0.0, 0.0, 5.0], abs=1e-6)
     assert ff["offset"]["ypr"] == pytest.approx([90.0, 0.0, 0.0], abs=1e-6)
     after = ff["after_offset"]
