@@ -95,13 +95,14 @@ class WorldPart(_Model):
 
 
 class Mate(_Model):
-    """A mating pair the contact model treats analytically: a peg in a bore, or a screw in a thread.
+    """A mating pair of a task: a peg in a bore or a screw in a thread (the contact model treats these
+    analytically), or a part set on a seat (its contact comes from the meshes).
 
     `moving_frame` sits on the moving part's axis (a peg's task frame: at the top of its tip chamfer, z along
     the insertion); `fixed_frame` at the hole's mouth, z out of the hole."""
 
     name: str = Field(min_length=1)
-    kind: Literal["peg_in_hole", "thread"]
+    kind: Literal["peg_in_hole", "thread", "seat"]
     moving_part: str
     moving_frame: str
     fixed_part: str
@@ -117,8 +118,8 @@ class Mate(_Model):
 
     @model_validator(mode="after")
     def _fields(self) -> "Mate":
-        need = (("peg_diameter", "hole_diameter", "depth") if self.kind == "peg_in_hole"
-                else ("nominal_diameter", "pitch", "engagement_length"))
+        need = {"peg_in_hole": ("peg_diameter", "hole_diameter", "depth"), "seat": (),
+                "thread": ("nominal_diameter", "pitch", "engagement_length")}[self.kind]
         missing = [f for f in need if getattr(self, f) is None]
         if missing:
             raise ValueError(f"mate '{self.name}': a {self.kind} mate needs {', '.join(missing)}")

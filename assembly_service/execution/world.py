@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from assembly_service.package.models import AssemblyPackage, InsertParameters, ScrewParameters
+from assembly_service.package.models import AssemblyPackage, InsertParameters, PlaceParameters, ScrewParameters
 from assembly_service.planning.cell import ASSEMBLY_FRAME, WORLD_FRAME, CellConfig
 from assembly_service.planning.errors import PlanningError
 from assembly_service.planning.geometry import pose_matrix
@@ -90,4 +90,43 @@ def mates(pkg: AssemblyPackage) -> list[Mate]:
         elif isinstance(p, ScrewParameters):
             out.append(Mate(kind="thread", nominal_diameter=p.nominal_diameter, pitch=p.pitch,
                             engagement_length=p.engagement_length, **common))
+        elif isinstance(p, PlaceParameters):
+            out.append(Mate(kind="seat", **common))
     return out
+
+
+# The committed world of the control layer's compressor cell (skills/sim/cell.py reads it, never the package):
+# the default cell with its world frame on the assembly frame, so the robot base is at (-0.45, 0, 0).
+SAMPLE_WORLD = Path(__file__).resolve().parents[2] / "cad_samples" / "compressor" / "world.json"
+
+
+def sample_world() -> WorldModel:
+    """The compressor's belief world in the default cell, world frame = assembly frame, meshes relative to the
+    sample folder."""
+    from assembly_service.planning import default_cell, load_package_dir
+
+    package = SAMPLE_WORLD.parent / "package"
+    pkg, _ = load_package_dir(package)
+    cell = default_cell()
+    shift = np.linalg.inv(pose_matrix(cell.assembly_pose))
+    doc = cell.model_dump(mode="json")
+
+    def moved(pose: dict) -> dict:
+        if pose["relative_to"] != WORLD_FRAME:
+            return pose
+        T = shift @ pose_matrix(type(cell.assembly_pose).model_validate(pose))
+        return {**Pose.from_matrix(T).model_dump(), "relative_to": WORLD_FRAME}
+
+    doc["assembly_pose"] = moved(doc["assembly_pose"])
+    doc["robot"]["base"] = moved(doc["robot"]["base"])
+    for f in doc["frames"]:
+        f["pose"] = moved(f["pose"])
+    for p in doc["presentations"] + [doc["fallback_presentation"]]:
+        p["pose"] = moved(p["pose"])
+    world = world_model(pkg, CellConfig.model_validate(doc), None)
+    return world.model_copy(update={"parts": [p.model_copy(update={"mesh": f"package/{p.mesh}"}) for p in world.parts]})
+
+
+if __name__ == "__main__":  # python -m assembly_service.execution.world: rewrite the committed sample world
+    SAMPLE_WORLD.write_text(sample_world().model_dump_json(indent=2) + "\n")
+    print(f"wrote {SAMPLE_WORLD}")

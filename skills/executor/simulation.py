@@ -55,5 +55,5 @@ def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
     truth = sample_truth(belief, scenario)
     sim = build_simulator(robot, truth, np.asarray(home_q, dtype=float), config=SimConfig(seed=scenario.seed),
                           contact_params=contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS),
-                          pairs=[mate_pair(m) for m in belief.mates], sensor_noise=sensor_noise)
+                          pairs=[mate_pair(m) for m in belief.mates if m.kind != "seat"], sensor_noise=sensor_noise)
     return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief))

@@ -1,10 +1,11 @@
 """The robot cell around the compressor sample: the world the atomic skills run against.
 
-`compressor_cell()` reads the committed assembly package (cad_samples/compressor/package: plain JSON
-and STL meshes, read directly so `skills` stays independent of `assembly_service`) and lays out a cell:
-the fixture and the housing where the package puts them (world = assembly frame), the rotors and the
-lid presented upright on a shelf beside it, and the robot base placed so that every grasp, pre-hole
-and insertion pose is well inside the iiwa's reach and joint limits.
+`compressor_cell()` reads the committed world model `cad_samples/compressor/world.json` (the skills layer's
+own format; the service writes it from the package and the default cell, `python -m
+assembly_service.execution.world`, and a test keeps it fresh): the fixture and the housing where the package
+puts them (world = assembly frame), the rotors and the lid presented upright on a shelf beside it, and the
+robot base placed so that every grasp, pre-hole and insertion pose is well inside the iiwa's reach and joint
+limits. The task parameters come from the world's mates; no module of `skills/` reads the package format.
 
 Frame conventions are the package's: a grasp frame's `approach` (in its own axes) is the direction the
 TCP's z must point when grasping; a task frame sits on the peg axis at the top of its tip chamfer, z
@@ -13,7 +14,6 @@ convention).
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,17 +23,13 @@ import numpy as np
 from skills.world import FramedPose, Pose, WorldFrame, WorldModel, WorldPart
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-COMPRESSOR_PACKAGE = REPO_ROOT / "cad_samples" / "compressor" / "package"
+COMPRESSOR_WORLD = REPO_ROOT / "cad_samples" / "compressor" / "world.json"
 IDENTITY = [1.0, 0.0, 0.0, 0.0]
 FLIP_Y = [0.0, 0.0, 1.0, 0.0]  # 180° about y: z → −z, x → −x
 
-# Where the cell presents the loose parts (world xyz of their part frames). The contact model's bore is
-# a finite ring block now, so a part beside the housing at any height is outside it (the rotors also
-# grasp and insert from the table, z = 0); the shelf stays because the layout's reach and joint ranges
-# are tuned to it (at z = 0 a 170° turn about the rotor axis no longer runs joint 7 into its limit).
+# The loose parts are presented on a shelf this high (the default cell's feeders, world.json): the layout's
+# reach and joint ranges are tuned to it (at z = 0 a 170° turn about the rotor axis runs joint 7 into its limit).
 SHELF_HEIGHT = 0.25
-START_POSITIONS = {"small_rotor": (-0.06, -0.26, SHELF_HEIGHT), "big_rotor": (0.07, -0.26, SHELF_HEIGHT),
-                   "lid": (0.0, 0.30, SHELF_HEIGHT)}
 ROBOT_BASE_XYZ = (-0.45, 0.0, 0.0)
 # a tool-down configuration above the housing, clear of every limit
 HOME_Q = (0.0, 0.45, 0.0, -1.45, 0.0, math.pi - 1.9, 0.0)
@@ -83,40 +79,20 @@ class Cell:
         return next(t for t in self.inserts.values() if t.part == part)
 
 
-def _pose(d: dict) -> Pose:
-    return Pose(xyz=d["xyz"], wxyz=d["wxyz"])
-
-
-def compressor_cell(package_dir: Path = COMPRESSOR_PACKAGE, with_pairs: bool = True) -> Cell:
-    """The compressor cell from its assembly package (start state: loose parts on the shelf)."""
-    package_dir = Path(package_dir)
-    doc = json.loads((package_dir / "assembly.json").read_text())
-    frames_by_part: dict[str, list[WorldFrame]] = {}
-    for f in doc["frames"]:
-        frames_by_part.setdefault(f["part"], []).append(WorldFrame(
-            name=f["name"], role=f["role"], pose=_pose(f["pose"]), approach=f.get("approach")))
-    parts = []
-    for p in doc["parts"]:
-        xyz = START_POSITIONS.get(p["name"], p["placement"]["xyz"])
-        wxyz = IDENTITY if p["name"] in START_POSITIONS else p["placement"]["wxyz"]
-        symmetry = (p.get("symmetry") or {}).get("frame")
-        parts.append(WorldPart(name=p["name"], mesh=p["mesh"], fixed=p["fixed"], mass=p.get("mass"),
-                               material=(p.get("material") or {}).get("name"), symmetry_frame=symmetry,
-                               pose=FramedPose(xyz=list(xyz), wxyz=list(wxyz), relative_to="world"),
-                               frames=frames_by_part.get(p["name"], [])))
-    world = WorldModel(mesh_root=str(package_dir), parts=parts,
-                       robot_base=FramedPose(xyz=list(ROBOT_BASE_XYZ), wxyz=IDENTITY, relative_to="world"))
+def compressor_cell(world_path: Path = COMPRESSOR_WORLD, with_pairs: bool = True) -> Cell:
+    """The compressor cell from its committed world model (start state: loose parts on the shelf), with the
+    application parameters of its insert and place tasks read from the world's mates."""
+    world_path = Path(world_path)
+    world = WorldModel.model_validate_json(world_path.read_text())
+    world = world.model_copy(update={"mesh_root": str(world_path.parent)})
     inserts, places = {}, {}
-    for t in doc["tasks"]:
-        prm = t["parameters"]
-        if t["type"] == "insert":
-            inserts[t["name"]] = InsertTask(t["name"], t["moving_part"], t["grasp_frame"], t["task_frame"],
-                                            t["fixed_part"], t["fixed_frame"], prm["peg_diameter"],
-                                            prm["hole_diameter"], prm["insertion_length"], prm.get("peg_chamfer", 0.0),
-                                            prm.get("hole_chamfer", 0.0))
-        elif t["type"] == "place":
-            places[t["name"]] = PlaceTask(t["name"], t["moving_part"], t["grasp_frame"], t["task_frame"],
-                                          t["fixed_part"], t["fixed_frame"])
+    for m in world.mates:
+        grasp = next(f.name for f in world.part(m.moving_part).frames if f.role == "grasp")
+        if m.kind == "peg_in_hole":
+            inserts[m.name] = InsertTask(m.name, m.moving_part, grasp, m.moving_frame, m.fixed_part, m.fixed_frame,
+                                         m.peg_diameter, m.hole_diameter, m.depth, m.peg_chamfer, m.hole_chamfer)
+        elif m.kind == "seat":
+            places[m.name] = PlaceTask(m.name, m.moving_part, grasp, m.moving_frame, m.fixed_part, m.fixed_frame)
     cell = Cell(world=world, home_q=np.array(HOME_Q), inserts=inserts, places=places)
     if with_pairs:
         cell.pairs = insert_pairs(cell)
