@@ -99,3 +99,22 @@ def test_a_hole_2_mm_off_in_the_truth_ends_in_an_error_state_and_the_recovery_se
     assert second["start_state"] == "prehole" and second["recovery"] == "retry_adjusted"
     assert outcome.status == "succeeded" and second["end_state"] == "done"
     assert outcome.pose_error["position_m"] < 1e-3
+
+
+def test_the_tool_change_machine_docks_at_both_stands_and_swaps_the_tool(compressor_planned):
+    from assembly_service.planning.composed import tool_change_machine
+    from skills.executor import ExecutionTask
+    from skills.world import Pose
+
+    _, plan, world, _ = compressor_planned
+    machine = tool_change_machine(plan.cell, "parallel_gripper", "screwdriver", plan.rules, "swap")
+    task = ExecutionTask("swap", machine, "lid", "housing", Pose(xyz=[0, 0, 0], wxyz=[1, 0, 0, 0]), scored=False)
+    ex = Executor(world, [task], HOME_Q)
+    [outcome] = ex.run()
+    events = [(r["state"], r["event"]) for r in ex.stream.snapshot("event")]
+    assert outcome.status == "succeeded" and ex.tool == "screwdriver"
+    assert ("dock_old", "tool_detached") in events and ("dock_new", "tool_attached") in events
+    assert events.index(("dock_old", "tool_detached")) < events.index(("dock_new", "tool_attached"))
+    flange = ex.sim.robot.pose(ex.sim.robot.frame_id("flange"))
+    stand = world.part("fixture").pose.matrix() @ world.frame_owner("stand_screwdriver")[1].matrix()
+    assert abs((world.robot_base.matrix() @ flange)[2, 3] - stand[2, 3] - 0.10) < 2e-3  # left 0.1 m above it
