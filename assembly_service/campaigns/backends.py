@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Any
 
@@ -12,9 +12,7 @@ from typing import Any
 class SerialExecutor(Executor):
     """Runs each submission at once in this process (the benchmark's serial baseline, and --workers 1)."""
 
-    def submit(self, fn, /, *args: Any, **kwargs: Any):  # type: ignore[override]
-        from concurrent.futures import Future
-
+    def submit(self, fn, /, *args: Any, **kwargs: Any) -> Future:  # type: ignore[override]
         future: Future = Future()
         try:
             future.set_result(fn(*args, **kwargs))

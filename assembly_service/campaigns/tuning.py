@@ -28,11 +28,13 @@ from fuzzy.io import write_atomic
 from fuzzy.tuning import fit
 
 DEFAULT_SPEC = Path(__file__).with_name("specs") / "tuning.yaml"
+REPO_ROOT = Path(__file__).resolve().parents[2]
 FAILURE_PENALTY_S = 60.0      # added to the timeout for a trial that did not seat
 JAM_PENALTY_S = 60.0          # again, when it jammed or tipped (the part may be damaged)
 FORCE_PENALTY_S_PER_N = 5.0   # per newton of peak force above the part's limit
 JAM_EVENTS = {"stalled", "jammed", "tipped"}
 OUTPUTS = ("insertion_force", "dither_amplitude")
+FIT_EVALUATIONS = 60
 
 
 class TuningSpec(BaseModel):
@@ -104,7 +106,9 @@ def fit_targets(hand: RuleBaseSpec, best: dict[str, dict[str, Any]]) -> tuple[Ru
             "diameter": np.array([r["diameter_mm"] for r in rows], dtype=float),
             "clearance": np.array([r["clearance_mm"] for r in rows], dtype=float),
             **{o: np.array([r[o] for r in rows], dtype=float) for o in OUTPUTS}}
-    tuned, report = fit(hand, data, variables=list(OUTPUTS), regularization=1e-3)
+    # each evaluation compiles a rule base (~20 ms) and the Jacobian takes one per parameter: 60 is ~20 s
+    tuned, report = fit(hand, data, variables=list(OUTPUTS), regularization=1e-3, max_evaluations=FIT_EVALUATIONS,
+                        tolerance=1e-6)
     return tuned, report.to_dict()
 
 
@@ -123,9 +127,17 @@ def compare(records: list[TrialRecord]) -> dict[str, dict[str, float | None]]:
             "success_rate": {b: rate(r.success for r in rs)["success_rate"] for b, rs in by_base.items()}}
 
 
+def _shown(path: Path) -> str:
+    """A path as the repository names it when it is inside the repository."""
+    try:
+        return path.resolve().relative_to(REPO_ROOT).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
 def provenance_header(spec_path: Path, spec: TuningSpec, n_trials: int, fit_report: dict[str, Any]) -> str:
     lines = ["# Tuned from simulated trials by `arbench campaign tuning` (assembly_service/campaigns/tuning.py).",
-             f"# Campaign spec: {spec_path.as_posix()} (name {spec.name!r}, seed {spec.seed}).",
+             f"# Campaign spec: {_shown(spec_path)} (name {spec.name!r}, seed {spec.seed}).",
              f"# Trials: {n_trials} ({len(spec.geometries)} training geometries x {len(spec.forces)} forces x "
              f"{len(spec.dithers)} dithers x {spec.trials}, plus {len(spec.holdout)} held-out geometries x 2 bases x "
              f"{spec.evaluation_trials}).",
@@ -161,6 +173,7 @@ def run_tuning(spec: TuningSpec, out_dir: Path, executor: Executor, slots: int, 
            "holdout_geometries": [g.model_dump() for g in spec.holdout], **compare(eval_records),
            "holdout_process": evaluation.params["process"], "fit": fit_report, "spec": str(spec_path),
            "seed": spec.seed, "peak_force_limit_n": spec.peak_force_limit_n,
-           "results": {"sweep": str(out_dir / "sweep.jsonl"), "holdout": str(out_dir / "holdout.jsonl")}}
+           "results": {"sweep": str(out_dir / "sweep.jsonl"), "holdout": str(out_dir / "holdout.jsonl")},
+           "note": "success_rate and mean_time_to_seat_s are over the held-out trials; the time is over the seated ones"}
     write_atomic(out_dir / "tuning.json", json.dumps(doc, indent=2) + "\n")
     return doc

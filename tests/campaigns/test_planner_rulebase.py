@@ -43,3 +43,15 @@ def test_a_cell_that_names_a_rule_base_plans_with_it(compressor, tmp_path):
         assert force == pytest.approx(rb.infer(inputs).outputs["insertion_force"])
     with pytest.raises(PlanningError, match="cell rulebase 'missing.yaml'"):
         make_plan(pkg, meshes, prec, cell=default_cell().model_copy(update={"rulebase": "missing.yaml"}))
+
+
+def test_the_committed_tuned_base_is_named_relative_to_fuzzy(compressor):
+    pkg, meshes, prec = compressor
+    committed = REPO_ROOT / "fuzzy" / "insertion_tuned.yaml"
+    header = committed.read_text().split("schema_version")[0]
+    assert "assembly_service/campaigns/specs/tuning.yaml" in header and "seed 2018" in header and "Trials: " in header
+    cell = default_cell().model_copy(update={"rulebase": "insertion_tuned.yaml"})
+    tuned = load_rulebase(committed)
+    for src, force, inputs in _forces(make_plan(pkg, meshes, prec, cell=cell)).values():
+        assert src == "insertion_tuned.yaml"
+        assert force == pytest.approx(tuned.infer(inputs).outputs["insertion_force"])

@@ -54,7 +54,7 @@ def test_the_tuning_campaign_end_to_end(tmp_path, capsys):
     # the fit moved the outputs towards the targets, and the file says where it came from
     assert doc["fit"]["rmse_after"]["insertion_force"] < doc["fit"]["rmse_before"]["insertion_force"]
     text = out.read_text()
-    assert str(spec_file.as_posix()) in text and "seed 3" in text and "Trials: 6" in text
+    assert spec_file.as_posix() in text and "seed 3" in text and "Trials: 6" in text
     tuned = load_rulebase(out)
     hand = insertion_rulebase()
     targets_f = np.array([g["insertion_force"] for g in doc["geometries"]])

@@ -1,10 +1,10 @@
 # The tuning campaign behind fuzzy/insertion_tuned.yaml (arbench campaign tuning).
 # Training geometries: the compressor's two rotors (paper 4, Table II) and seven more inside the rule base's
 # universes; held-out geometries: four the fit never sees. Each training geometry is swept over the insertion
-# force and the dither amplitude, each cell twice under fresh perturbation draws.
+# force and the dither amplitude, each cell once under its own perturbation draw.
 name: insertion-tuning
 seed: 2018
-trials: 2
+trials: 1
 perturbation: {mu_scale: 0.3}   # friction ±30 %
 hand_error_mm: 0.5               # the peg's lateral error in the hand, ± per axis
 hand_error_deg: 0.5              # its tilt in the hand, ± about x and y
@@ -12,7 +12,7 @@ peak_force_limit_n: 45.0   # the axial load the parallel gripper transmits witho
 timeout_s: 20.0
 forces: [-10.0, -20.0, -30.0, -40.0, -50.0]
 dithers: [0.0, 0.75, 1.5]
-evaluation_trials: 8
+evaluation_trials: 4
 geometries:
   - {name: small_rotor, length_mm: 192, diameter_mm: 61, clearance_mm: 0.10}
   - {name: big_rotor, length_mm: 192, diameter_mm: 75.5, clearance_mm: 0.08}
