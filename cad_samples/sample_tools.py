@@ -82,6 +82,54 @@ def export_saved(model_path: str, package_dir: str) -> dict:
     return content
 
 
+ISOMETRIC = (0.742906, 0.307722, 0.594473, 1.22747)  # FreeCAD's isometric view: Coin axis and angle (rad)
+
+
+def gui_document_xml(doc) -> str:
+    """A GuiDocument.xml that shows every object and looks at the model isometrically.
+
+    FreeCAD 0.20 writes none when it saves headless, and then opens every object hidden."""
+    import math
+
+    box = None
+    for o in doc.Objects:
+        shape = getattr(o, "Shape", None)
+        if shape is not None and not shape.isNull() and shape.Solids:
+            box = shape.BoundBox if box is None else box.united(shape.BoundBox)
+    c = box.Center
+    size = box.DiagonalLength
+    d = size * 2.0
+    view = FreeCAD.Vector(1, -1, 1) * (1 / math.sqrt(3))  # where the isometric camera stands, seen from the model
+    pos = c + view * d
+    camera = ("OrthographicCamera {&#10;  viewportMapping ADJUST_CAMERA&#10;  position %.6g %.6g %.6g&#10;"
+              "  orientation %g %g %g %g&#10;  nearDistance %.6g&#10;  farDistance %.6g&#10;  aspectRatio 1&#10;"
+              "  focalDistance %.6g&#10;  height %.6g&#10;&#10;}&#10;") % (
+        pos.x, pos.y, pos.z, *ISOMETRIC, d - size, d + size, d, size * 0.7)
+    providers = "".join(
+        '        <ViewProvider name="{}" expanded="0">\n            <Properties Count="1" TransientCount="0">\n'
+        '                <Property name="Visibility" type="App::PropertyBool" status="1">\n'
+        '                    <Bool value="true"/>\n                </Property>\n            </Properties>\n'
+        '        </ViewProvider>\n'.format(o.Name) for o in doc.Objects)
+    return ("<?xml version='1.0' encoding='utf-8'?>\n<Document SchemaVersion=\"1\" HasExpansion=\"1\">\n"
+            "    <Expand />\n    <ViewProviderData Count=\"{}\">\n{}    </ViewProviderData>\n"
+            "    <Camera settings=\"{}\"/>\n</Document>\n").format(len(doc.Objects), providers, camera)
+
+
+def add_gui_document(path: str, xml: str) -> None:
+    """Put GuiDocument.xml into a saved .FCStd (a temporary copy renamed over it)."""
+    import zipfile
+
+    tmp = path + ".tmp"
+    with zipfile.ZipFile(path) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            if info.filename != "GuiDocument.xml":
+                dst.writestr(info, src.read(info.filename))
+        info = zipfile.ZipInfo("GuiDocument.xml", date_time=src.getinfo("Document.xml").date_time)
+        info.compress_type = zipfile.ZIP_DEFLATED
+        dst.writestr(info, xml)
+    os.replace(tmp, path)
+
+
 def save_and_export(doc, generator_file: str) -> None:
     """Validate `doc`, save it as <name>.FCStd where the generator writes, and export its package from
     the saved file (unless ARBENCH_SAMPLE_NO_EXPORT is set)."""
@@ -94,6 +142,8 @@ def save_and_export(doc, generator_file: str) -> None:
     if os.path.exists(path):  # else FreeCAD keeps the old file as a .FCStd1 backup
         os.remove(path)
     doc.saveAs(path)
+    xml = gui_document_xml(doc)
     FreeCAD.closeDocument(doc.Name)
+    add_gui_document(path, xml)
     if not os.environ.get("ARBENCH_SAMPLE_NO_EXPORT"):
         export_saved(path, os.path.join(out, "package"))

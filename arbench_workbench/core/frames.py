@@ -20,7 +20,8 @@ KIND_PROPERTY = "ArbenchKind"
 FRAME_KINDS = ("part_frame", "feature_frame", "grasp_frame", "task_frame")
 ALL_KINDS = FRAME_KINDS + ("task", "symmetry")
 ROLE_KINDS = {"feature": "feature_frame", "grasp": "grasp_frame", "task": "task_frame"}
-DEFAULT_AXIS_LENGTH = 20.0  # mm
+DEFAULT_AXIS_LENGTH = 20.0  # mm, for a part without a size
+AXIS_FRACTION = 0.25  # a frame's drawn axes: this fraction of its part's bounding-box diagonal
 
 
 class _Proxy:
@@ -134,6 +135,14 @@ def _check_part(part) -> None:
         raise AnnotationError("'{}' is an ARBench annotation, not a part".format(part.Label))
 
 
+def axis_length_for(part) -> float:
+    """The drawn axis length for frames on a part: a fraction of its size, so they show on any scale."""
+    try:
+        return max(1.0, round(AXIS_FRACTION * part_tree.global_shape(part).BoundBox.DiagonalLength, 1))
+    except Exception:  # no shape yet
+        return DEFAULT_AXIS_LENGTH
+
+
 def _new_object(doc, name: str, proxy_class):
     obj = doc.addObject("App::FeaturePython", name)
     proxy_class(obj)
@@ -178,6 +187,7 @@ def make_part_frame(part, *, fixed: Optional[bool] = None, material: Optional[st
         _add(obj, "App::PropertyString", "MaterialName", "Part", "material name", "")
         _add(obj, "App::PropertyFloat", "Density", "Part", "density in kg/m^3 (0: unknown)", 0.0)
         obj.Part = part
+        obj.AxisLength = axis_length_for(part)
     if fixed is not None:
         obj.Fixed = bool(fixed)
     if material is not None:
@@ -228,6 +238,7 @@ def make_feature_frame(part, subname: str, *, role: str = "feature", name: Optio
             if approach_vector is not None:
                 obj.Approach = geometry.unit(approach_vector)
         obj.Part = part
+        obj.AxisLength = axis_length_for(part) * (0.6 if role == "task" else 1.0)  # a task frame: inside
         obj.SubElement = subname
         obj.EdgeParameter = float(edge_parameter)
         obj.Offset = offset_placement

@@ -2,7 +2,7 @@
 
 - A frame (part, feature, grasp or task frame) is a triad at its global Placement: red x, green y,
   blue z, each `AxisLength` mm long with a cone at its tip, and its label. A stale frame (it lost its
-  sub-element on a recompute) is drawn dashed and greyed, with "(stale)" after its label. A grasp frame
+  sub-element on a recompute) is drawn dashed and magenta, with "(stale)" after its label. A grasp frame
   also has a grey arrow coming in along its Approach direction.
 - A task is an arrow from its moving frame to its fixed frame, coloured by task kind.
 - A symmetry has no geometry; it shows in the tree with its icon.
@@ -25,9 +25,9 @@ TASK_ICONS = {"insert": "InsertTask", "place": "PlaceTask", "screw": "ScrewTask"
 TASK_COLOURS = {"insert": (1.0, 0.8, 0.0), "place": (0.0, 0.8, 0.9), "screw": (0.9, 0.2, 0.9)}
 AXIS_COLOURS = ((0.9, 0.1, 0.1), (0.1, 0.75, 0.1), (0.15, 0.3, 1.0))
 LABEL_COLOUR = (1.0, 0.92, 0.55)  # readable on FreeCAD's dark-to-light blue background
-LABEL_STALE = (0.6, 0.6, 0.6)
+LABEL_STALE = (1.0, 0.0, 1.0)
+STALE_COLOUR = (1.0, 0.0, 1.0)  # magenta: stands out on grey parts and differs from every axis colour
 APPROACH_COLOUR = (0.55, 0.55, 0.6)
-STALE_TINT = 0.45  # a stale frame's colours are mixed this much towards grey
 STALE_PATTERN = 0x0F0F  # dashed
 SOLID_PATTERN = 0xFFFF
 DISPLAY_MODE = "Default"
@@ -76,10 +76,6 @@ def task_kind(obj) -> str:
 def _is_geo_feature(obj) -> bool:
     # A GeoFeature's own view provider already applies its Placement to our nodes: don't apply it twice.
     return obj.isDerivedFrom("App::GeoFeature")
-
-
-def _mix(colour, tint):
-    return tuple(c * (1.0 - tint) + 0.5 * tint for c in colour)
 
 
 class _ViewProviderBase:
@@ -161,7 +157,8 @@ class ViewProviderFrame(_ViewProviderBase):
 
         if "ShowLabel" not in vobj.PropertiesList:
             vobj.addProperty("App::PropertyBool", "ShowLabel", "ARBench", "draw the frame's name beside it")
-            vobj.ShowLabel = True
+            # part and task frames sit where the parts' feature frames are: their names would pile up there
+            vobj.ShowLabel = self.kind not in ("part_frame", "task_frame")
         self.transform = coin.SoTransform()
         self.scale = coin.SoScale()
         self.style = coin.SoDrawStyle()
@@ -253,7 +250,7 @@ class ViewProviderFrame(_ViewProviderBase):
         stale = self.is_stale()
         self.style.linePattern = STALE_PATTERN if stale else SOLID_PATTERN
         for node, colour in zip(self.colours, AXIS_COLOURS):
-            node.rgb.setValue(_mix(colour, STALE_TINT) if stale else colour)
+            node.rgb.setValue(STALE_COLOUR if stale else colour)
         self.label_colour.rgb.setValue(LABEL_STALE if stale else LABEL_COLOUR)
         if hasattr(self, "approach_coords"):
             self.refresh_approach()
@@ -322,16 +319,26 @@ class ViewProviderTask(_ViewProviderBase):
         self.coords = coin.SoCoordinate3()
         self.cone_at = coin.SoTransform()
         self.cone = coin.SoCone()
+        on_top = coin.SoAnnotation()  # drawn after the scene without depth test: visible through opaque parts
         for node in (self.transform, self.colour, style, self.coords, coin.SoLineSet(), self.cone_at, self.cone):
-            root.addChild(node)
+            on_top.addChild(node)
+        root.addChild(on_top)
 
     def endpoints(self):
-        """(start, end) in the drawing's coordinates, or None while a frame is missing."""
+        """(start, end) in the drawing's coordinates, or None while a frame is missing: an arrow along the
+        assembly direction that ends where the moving frame is when assembled (a peg's tip at the bore's
+        bottom), as long as the distance between the two frames (at least the moving frame's axes)."""
         obj = self.Object
         moving, fixed = getattr(obj, "MovingFrame", None), getattr(obj, "FixedFrame", None)
         if moving is None or fixed is None:
             return None
-        start, end = FreeCAD.Vector(moving.Placement.Base), FreeCAD.Vector(fixed.Placement.Base)
+        end = FreeCAD.Vector(moving.Placement.Base)
+        span = (FreeCAD.Vector(fixed.Placement.Base) - end).Length
+        length = max(span, float(getattr(moving, "AxisLength", 10.0) or 10.0))
+        direction = FreeCAD.Vector(getattr(obj, "AssemblyDirection", FreeCAD.Vector(0, 0, -1)))
+        if direction.Length < 1e-9:
+            direction = FreeCAD.Vector(0, 0, -1)
+        start = end - direction.normalize() * length
         if _is_geo_feature(obj):
             inverse = FreeCAD.Placement(obj.Placement).inverse()
             start, end = inverse.multVec(start), inverse.multVec(end)

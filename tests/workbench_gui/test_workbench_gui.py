@@ -8,6 +8,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.conftest import missing
@@ -151,10 +152,12 @@ def test_insert_task_through_the_gui_draws_task_and_frames(gui):
     assert task["moving_frame"] and task["fixed_frame"] and task["task_frame"]
     assert set(task["frame_view_providers"].values()) == {"ViewProviderFrame"}
     assert task["clearance"] == pytest.approx(0.05, abs=1e-9)  # the small peg's bore
-    # the arrow runs from the moving frame to the fixed frame
-    assert task["drawn_from"] == pytest.approx(task["moving_frame_base"], abs=1e-6)
-    assert task["drawn_to"] == pytest.approx(task["fixed_frame_base"], abs=1e-6)
-    assert task["drawn_from"] != pytest.approx(task["drawn_to"])
+    # the arrow points the way the peg goes in, ending where its moving frame sits, drawn over the parts
+    start, end = np.array(task["drawn_from"]), np.array(task["drawn_to"])
+    assert end == pytest.approx(task["moving_frame_base"], abs=1e-6)
+    along = (end - start) / np.linalg.norm(end - start)
+    assert along == pytest.approx(task["assembly_direction"], abs=1e-9)
+    assert task["on_top"] >= 1
 
 
 def test_part_and_grasp_frames_through_the_gui(gui):
@@ -260,6 +263,7 @@ def test_screenshot_is_a_real_image(gui):
 def test_a_model_annotated_headless_is_drawn_when_opened(showcase):
     assert showcase["errors"] == {}, showcase["errors"]
     opened = steps(showcase, "open_model")
+    assert opened["hidden"] == []  # parts and frames shown as the sample is opened
     kinds = opened["annotations"]
     for task in ("insert_littlerotor", "insert_bigrotor", "place_lid"):
         assert kinds.get(task) == "ViewProviderTask", kinds
