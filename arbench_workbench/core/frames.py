@@ -54,7 +54,8 @@ def _add(obj, kind: str, name: str, group: str, doc: str, value=None, *, read_on
 
 def _add_frame_properties(obj, kind: str, role: str) -> None:
     _add(obj, "App::PropertyString", KIND_PROPERTY, "ARBench", "kind of ARBench object", kind, hidden=True)
-    _add(obj, "App::PropertyLink", "Part", "Frame", "the part this frame belongs to")
+    # a global link: the part may sit inside an App::Part container, outside the frame's scope
+    _add(obj, "App::PropertyLinkGlobal", "Part", "Frame", "the part this frame belongs to")
     _add(obj, "App::PropertyString", "SubElement", "Frame", "vertex, edge or face of the part the frame sits on")
     _add(obj, "App::PropertyString", "Role", "Frame", "part, feature, grasp or task", role, read_only=True)
     _add(obj, "App::PropertyPlacement", "PoseInPart", "Frame", "pose relative to the part frame", read_only=True)

@@ -313,3 +313,37 @@ def test_a_command_is_one_undo_step(gui):
     undo = steps(gui, "undo_and_redo_a_command")
     assert len(undo["made"]) == 1 and undo["gone_after_undo"] and undo["back_after_redo"]
     assert undo["view_provider_after_redo"] == "ViewProviderFrame"
+
+
+@pytest.fixture(scope="module")
+def step_showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) -> dict:
+    """The bolted plates written as AP214 STEP (B-splines, split cylinders), imported and suggested in the GUI."""
+    import os
+    import subprocess
+
+    from tests.workbench import cad_models
+
+    exe = shutil.which("freecad") or shutil.which("FreeCAD")
+    if exe is None:
+        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
+    work = tmp_path_factory.mktemp("step_showcase")
+    env = dict(os.environ, HOME=str(work / "build_home"), ARBENCH_REPO=str(repo_root), ARBENCH_STEP_SCHEME="AP214IS",
+               ARBENCH_STEP_OUT=str(work))
+    subprocess.run([freecadcmd, "-c", "exec(open({!r}).read())".format(cad_models.__file__)], env=env,
+                   capture_output=True, text=True, timeout=300)
+    model = work / "bolted_nurbs.step"
+    assert model.is_file()
+    return run_gui_macro(xvfb_run, work, screenshot=work / "bolted.png", model=model, freecad_exe=exe)
+
+
+def test_a_step_assembly_imported_and_suggested_in_the_gui(step_showcase):
+    from tests.workbench import cad_models
+
+    assert step_showcase["errors"] == {}, step_showcase["errors"]
+    opened = steps(step_showcase, "open_model")
+    assert opened["parts"] == sorted(cad_models.EXPECTED_PARTS) and opened["fixed"] == "BRACKET"
+    assert opened["tasks"] == sorted("insert_" + p for p in ("BOLT", "BOLT_2", "NUT", "NUT_2", "WASHER_3", "WASHER_4"))
+    assert opened["drawn_tasks"] == 6
+    shot = steps(step_showcase, "showcase_screenshot")
+    assert shot["saved"] and shot["view_colours"] > 50
+    assert "Traceback" not in step_showcase["freecad_output"], step_showcase["freecad_output"]
