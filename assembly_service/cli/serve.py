@@ -16,7 +16,8 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         settings = Settings.from_env(host=args.host, port=args.port, data_dir=args.data_dir,
-                                     database_url=args.database_url, api_token=args.token)
+                                     database_url=args.database_url, api_token=args.token,
+                                     viewer_port=args.viewer_port, viewer_enabled=False if args.no_viewer else None)
         settings.check_bind()
     except InsecureBindError as exc:
         print(f"arbench serve: {exc}", file=sys.stderr)
@@ -33,13 +34,24 @@ def _run(args: argparse.Namespace) -> int:
     auth = "bearer token required" if settings.auth_required else "no auth (loopback, no token)"
     print(f"arbench serve: http://{settings.host}:{settings.port} ({auth}); database "
           f"{app.state.services.db.backend}, data in {settings.data_dir}", file=sys.stderr, flush=True)
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level=args.log_level)
+    hub = None
+    if settings.viewer_enabled:
+        from assembly_service.app.viewer import install_viewer  # noqa: PLC0415
+
+        hub = install_viewer(app, settings)
+        print(f"arbench serve: viewer {hub.url} (an execution opens at /viewer/executions/<id>)", file=sys.stderr,
+              flush=True)
+    try:
+        uvicorn.run(app, host=settings.host, port=settings.port, log_level=args.log_level)
+    finally:
+        if hub is not None:
+            hub.close()
     return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("serve", help="serve the planner API (uvicorn)",
-                       description="Serve the planner HTTP API. Settings come from ARBENCH_* environment variables; "
+    p = sub.add_parser("serve", help="serve the planner API and the browser viewer",
+                       description="Serve the planner HTTP API (uvicorn) and, beside it, the browser viewer (viser). Settings come from ARBENCH_* environment variables; "
                                    "flags override them.")
     p.add_argument("--host", default=None, help="bind address (default 127.0.0.1, or ARBENCH_HOST)")
     p.add_argument("--port", type=int, default=None, help="port (default 8000, or ARBENCH_PORT)")
@@ -47,5 +59,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--database-url", default=None, help="SQLAlchemy URL, e.g. postgresql+psycopg://... "
                                                         "(ARBENCH_DATABASE_URL)")
     p.add_argument("--token", default=None, help="API token to require (prefer ARBENCH_API_TOKEN: flags show in ps)")
+    p.add_argument("--viewer-port", type=int, default=None, help="the browser viewer's port (default 8080, or "
+                                                                  "ARBENCH_VIEWER_PORT; 0: a free one)")
+    p.add_argument("--no-viewer", action="store_true", help="serve the API only")
     p.add_argument("--log-level", default="info", choices=["critical", "error", "warning", "info", "debug"])
     p.set_defaults(handler=_run)

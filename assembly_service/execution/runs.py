@@ -104,7 +104,7 @@ class ExecutionRuns:
               stream: RecordStream, sink: JsonLinesSink) -> None:
         live = self._live[eid]
         try:
-            world = self._world(assembly_id, plan)
+            world = self.world(assembly_id, plan)
             pkg = self._package(assembly_id)
             ex = Executor(world, execution_tasks(pkg, plan), HOME_Q, seed=seed, scenario=scenario,
                           recover=recovery_policy(plan), max_attempts=MAX_ATTEMPTS, control=control, stream=stream,
@@ -125,7 +125,8 @@ class ExecutionRuns:
         with self.services.db.session() as session:
             return AssemblyPackage.model_validate(session.get(AssemblyRow, assembly_id).package)
 
-    def _world(self, assembly_id: str, plan: Plan):
+    def world(self, assembly_id: str, plan: Plan):
+        """The belief world an execution of `plan` runs against (the viewer draws the same one)."""
         with self.services.db.session() as session:
             row = session.get(AssemblyRow, assembly_id)
             pkg = AssemblyPackage.model_validate(row.package)

@@ -50,9 +50,10 @@ def state_machine_markdown(state: ViewState) -> str:
     return "\n".join(lines)
 
 
-def status_markdown(state: ViewState, label: str) -> str:
+def status_markdown(state: ViewState, label: str, playback: bool = False) -> str:
     held = f" · holding {state.held}" if state.held else ""
-    return f"**{label}** · status **{state.status}** · t = {state.t:.2f} s{held}"
+    mode = "**playback** · recorded " if playback else ""
+    return f"**{label}** · {mode}status **{state.status}** · t = {state.t:.2f} s{held}"
 
 
 def events_markdown(state: ViewState) -> str:
@@ -182,7 +183,7 @@ class Panels:
                cursor: float | None = None) -> None:
         """`window` = (history, t0, t1) for the plots; by default the state's own last seconds."""
         with self.server.atomic():
-            self.status.content = status_markdown(state, label)
+            self.status.content = status_markdown(state, label, playback=cursor is not None)
             self.plan.content = plan_markdown(state)
             self.machine.content = state_machine_markdown(state)
             self.events.content = events_markdown(state)

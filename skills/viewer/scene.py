@@ -79,19 +79,33 @@ class SceneView:
                 self.frame_handles[kind].append(h)
             self.part_handles[part.name] = root
         self._add_axes(world, plan)
+        self._aim_camera(world)
+
+    def _aim_camera(self, world: WorldModel) -> None:
+        """Look at the middle of the cell (the parts and the robot base) from the front right, above."""
+        points = np.array([p.pose.xyz for p in world.parts] + [world.robot_base.xyz], dtype=float)
+        centre = (points.min(axis=0) + points.max(axis=0)) / 2
+        span = max(float(np.ptp(points[:, :2], axis=0).max()), 0.5)
+        look_at = centre + np.array([0.0, 0.0, 0.25])
+        position = look_at + span * np.array([1.1, -1.6, 1.0])
+        self.server.initial_camera.look_at = tuple(look_at)
+        self.server.initial_camera.position = tuple(position)
+        for client in self.server.get_clients().values():
+            client.camera.look_at, client.camera.position = tuple(look_at), tuple(position)
 
     def _add_axes(self, world: WorldModel, plan: PlanSummary) -> None:
-        """Each insertion axis: a line along the hole frame's z, from the bottom to a hand above the mouth."""
-        for task in plan.tasks:
-            if task.axis_frame is None:
-                continue
+        """Each insertion axis: a line along the hole frame's z (the world's mates, or the plan's axis
+        frames), from the bottom of the hole to a hand above its mouth."""
+        axes = {m.name: (m.fixed_frame, m.depth or m.engagement_length or 0.0) for m in world.mates}
+        axes.update({t.name: (t.axis_frame, t.depth) for t in plan.tasks if t.axis_frame is not None})
+        for name, (frame, depth) in axes.items():
             try:
-                part, pose = world.frame_owner(task.axis_frame)
+                part, pose = world.frame_owner(frame)
             except KeyError:
                 continue
-            depth = max(task.depth, 0.02)
+            depth = max(depth, 0.02)
             segment = np.array([[[0.0, 0.0, -depth], [0.0, 0.0, 0.15]]], dtype=np.float32)
-            self.server.scene.add_line_segments(f"/parts/{part.name}/axis_{task.name}", segment, AXIS_COLOR,
+            self.server.scene.add_line_segments(f"/parts/{part.name}/axis_{name}", segment, AXIS_COLOR,
                                                 thickness=0.002, position=tuple(pose.xyz), wxyz=tuple(pose.wxyz))
 
     def show_frames(self, kind: str, visible: bool) -> None:

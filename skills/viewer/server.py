@@ -44,8 +44,6 @@ class Viewer:
     def __init__(self, host: str = "127.0.0.1", port: int = 0,
                  start: Callable[[str], str | None] | None = None) -> None:
         self.server = viser.ViserServer(host=host, port=port, label="arbench", verbose=False)
-        self.server.initial_camera.position = (0.6, -1.0, 0.8)
-        self.server.initial_camera.look_at = (-0.1, 0.0, 0.3)
         self._start = start
         self._lock = threading.RLock()
         self.runs: dict[str, RunHandle] = {}

@@ -15,6 +15,7 @@ CHROMIUM_FLAGS = ["--no-sandbox", "--disable-gpu", "--use-gl=swiftshader", "--en
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
                   "--no-first-run"]
 VIEWPORT = {"width": 1280, "height": 860}
+DOCS_VIEWPORT = {"width": 1400, "height": 1300}
 SCREENSHOT_TIMEOUT_MS = 120_000   # SwiftShader on a busy 2-core machine
 SCREENSHOT_DIR = Path(__file__).resolve().parents[2] / "out" / "viewer-screenshots"
 
@@ -31,12 +32,14 @@ def browser(executable: str) -> Iterator[object]:
             b.close()
 
 
+LOCAL = re.compile(r"^(data:|blob:|(https?|wss?)://(127\.0\.0\.1|localhost)(:\d+)?(/|$))")
+
+
 def open_viewer(b, url: str, external: list[str] | None = None):
-    """A page on the viewer; requests to anything but the viewer's own host are recorded in `external`."""
+    """A page on the viewer; requests to anything but this machine (loopback) are recorded in `external`."""
     page = b.new_page(viewport=VIEWPORT)
-    host = re.match(r"https?://[^/]+", url).group(0)
     if external is not None:
-        page.on("request", lambda r: None if r.url.startswith((host, "data:", "blob:")) else external.append(r.url))
+        page.on("request", lambda r: None if LOCAL.match(r.url) else external.append(r.url))
     page.goto(url)
     page.wait_for_selector("canvas", timeout=60_000)
     return page
@@ -76,9 +79,19 @@ def canvas_pixels(page, path: Path | None = None) -> np.ndarray:
 
 
 def save_page(page, name: str) -> Path:
+    """A screenshot for people: the software-WebGL notice dismissed, tall enough to show the force plot."""
     path = SCREENSHOT_DIR / name
     path.parent.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(path), timeout=SCREENSHOT_TIMEOUT_MS)
+    close = page.locator(".mantine-Notification-closeButton")
+    if close.count():
+        close.first.click()
+    size = page.viewport_size
+    page.set_viewport_size(DOCS_VIEWPORT)
+    time.sleep(1.5)  # the canvas re-renders at the new size
+    try:
+        page.screenshot(path=str(path), timeout=SCREENSHOT_TIMEOUT_MS)
+    finally:
+        page.set_viewport_size(size)
     return path
 
 

@@ -1,27 +1,39 @@
+"""One real execution of the compressor's first task (the executor, as the service runs it), for the viewer."""
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
-from skills.sim.cell import compressor_cell
-from skills.viewer import PlanSummary, TaskSummary
-from tests.viewer.sim_records import simulated_records
+from assembly_service.app.viewer import plan_summary
+from assembly_service.execution.tasks import HOME_Q, execution_tasks
+from assembly_service.execution.world import world_model
+from assembly_service.planning import load_package_dir, make_plan, precedence_graph
+from skills.executor import Control, Executor
 
-STATES = ["pregrasp", "grasp", "close_gripper", "postgrasp", "prehole", "guarded_cartesian", "cylinder_insert"]
-
-
-@pytest.fixture(scope="session")
-def cell():
-    return compressor_cell(with_pairs=False)
+PACKAGE = Path(__file__).resolve().parents[2] / "cad_samples" / "compressor" / "package"
 
 
 @pytest.fixture(scope="session")
-def plan(cell):
-    task = cell.inserts["insert_littlerotor"]
-    return PlanSummary(sequence=[task.name], tasks=[TaskSummary(
-        name=task.name, skill="grasp_and_insert", part=task.part, states=STATES, axis_frame=task.hole_frame,
-        depth=task.depth)])
+def compressor():
+    pkg, meshes = load_package_dir(PACKAGE)
+    plan = make_plan(pkg, meshes, precedence_graph(pkg, meshes))
+    return pkg, plan, world_model(pkg, plan.cell, PACKAGE)
 
 
 @pytest.fixture(scope="session")
-def records():
-    return list(simulated_records("insert_littlerotor"))
+def plan(compressor):
+    return plan_summary("plan-1", compressor[1])
+
+
+@pytest.fixture(scope="session")
+def insertion_force(compressor):
+    return compressor[1].entries[0].process_parameters.insertion_force
+
+
+@pytest.fixture(scope="session")
+def records(compressor):
+    pkg, plan, world = compressor
+    executor = Executor(world, execution_tasks(pkg, plan)[:1], HOME_Q, control=Control(speed=0))
+    executor.run()
+    return executor.stream.snapshot()

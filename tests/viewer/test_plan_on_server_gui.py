@@ -4,6 +4,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import httpx
 import pytest
 
 from tests.conftest import missing
@@ -15,7 +16,7 @@ MACRO = Path(__file__).with_name("plan_on_server_session.FCMacro")
 
 
 @pytest.fixture(scope="module")
-def session(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) -> dict:
+def session(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory):
     exe = shutil.which("freecad") or shutil.which("FreeCAD")
     if exe is None:
         missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
@@ -31,8 +32,8 @@ def session(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) -> dict:
             report = run_gui_macro(xvfb_run, work, macro=MACRO, model=model, freecad_exe=exe)
         finally:
             os.environ.pop("ARBENCH_PLANNER_URL"), os.environ.pop("ARBENCH_PLANNER_URL_STRICT")
-    report["urls"] = (url, strict_url)
-    return report
+        report["urls"] = (url, strict_url)
+        yield report  # the planners keep serving while the tests read the report
 
 
 def test_the_session_ran(session):
@@ -50,6 +51,17 @@ def test_the_panel_shows_precedence_sequence_skills_why_and_fuzzy_parameters(ses
     assert "before place_lid" in text  # the lid goes on after the rotors
     assert "grasp_and_insert" in text and " N" in text and "N m" in text
     assert planned["problems_visible"] is False
+
+
+def test_execute_starts_an_execution_and_opens_its_viewer(session):
+    planned = session["steps"]["planned"]
+    assert planned["execute_enabled"]
+    assert len(planned["opened"]) == 1 and planned["opened"][0].startswith("http://127.0.0.1:")
+    assert "execution" in planned["after_execute_status"]
+    # the URL the panel opened is the one the API gives for that execution
+    eid = planned["after_execute_status"].split()[1]
+    doc = httpx.get(f"{session['urls'][0]}/v1/executions/{eid}", timeout=30).json()
+    assert planned["opened"] == [doc["viewer_url"]] and doc["viewer_url"].endswith(f"/viewer/executions/{eid}")
 
 
 def test_a_problem_is_listed_and_the_part_it_names_is_selected(session):

@@ -1,4 +1,4 @@
-"""The view folded from a real simulated run's records: what the panels and the scene are told."""
+"""The view folded from a real execution's records: what the panels and the scene are told."""
 from __future__ import annotations
 
 import math
@@ -33,30 +33,39 @@ def test_the_timeline_gives_the_robot_where_it_was_at_each_time(plan, records):
     assert timeline.at(late["t"]).q == late["q"]
     assert not np.allclose(early["q"], late["q"])
     assert timeline.at(early["t"]).state == early["state"] != late["state"]
-    assert timeline.start == 0.0 and math.isclose(timeline.end, s[-1]["t"], abs_tol=0.01)
+    assert timeline.start == 0.0 and math.isclose(timeline.end, records[-1].get("t", s[-1]["t"]), abs_tol=0.03)
 
 
 def test_the_active_state_is_highlighted_and_changes(plan, records):
     timeline = Timeline(plan, records)
     s = samples(records)
     first, last = timeline.at(s[0]["t"]), timeline.at(s[-1]["t"])
-    assert "▶ **pregrasp**" in state_machine_markdown(first)
-    assert "▶ **cylinder_insert**" in state_machine_markdown(last)
+    inserting = timeline.at(next(r["t"] for r in s if r["state"] == "insert"))
+    assert "▶ **pregrasp** (reached → grasp)" in state_machine_markdown(first)
+    assert "▶ **insert** (inserted → release" in state_machine_markdown(inserting)
     assert "▶ **pregrasp**" not in state_machine_markdown(last)
+    # every state of the machine is listed, in order, the final one last
+    machine = state_machine_markdown(first)
+    names = plan.task("insert_littlerotor").states
+    assert names[0] == "pregrasp" and names[-1] == "done"
+    listed = [line[2:].replace("▶ ", "").split(" (")[0].strip("*") for line in machine.splitlines()
+              if line.startswith("- ")]
+    assert listed == names
     assert "| running |" in plan_markdown(first) and "| succeeded |" in plan_markdown(fold(plan, records))
 
 
-def test_the_force_plot_draws_the_setpoint_only_under_force_control(plan, records):
+def test_the_force_plot_draws_the_setpoint_only_under_force_control(plan, records, insertion_force):
     timeline = Timeline(plan, records)
-    insert_t = next(r["t"] for r in samples(records) if r["state"] == "cylinder_insert" and r["setpoint"])
+    insert_t = next(r["t"] for r in samples(records) if r["state"] == "insert" and r["setpoint"])
     force, torque = plot_data(timeline.history(insert_t - 2.0, insert_t + 1.0), insert_t, cursor=insert_t)
     t, fx, fy, fz, fz_set, cursor = force
     assert np.all(np.diff(t) >= 0)
     before, after = t < insert_t - 0.05, t > insert_t + 0.05
-    assert np.all(np.isnan(fz_set[before])) and np.allclose(fz_set[after], -31.1)
+    # the plan's fuzzy insertion force, drawn from the insertion on, nothing before
+    assert np.all(np.isnan(fz_set[before])) and np.allclose(fz_set[after], insertion_force, atol=1e-3)
     # the cursor: two points at the scrubber's time spanning its 0..1 scale, a gap elsewhere
     assert sorted(cursor[np.isfinite(cursor)].tolist()) == [0.0, 1.0]
     assert np.all(t[np.isfinite(cursor)] == insert_t)
     lo, hi = y_range(force)
-    assert lo < -31.1 < hi and np.isfinite([lo, hi]).all()
+    assert lo < insertion_force < hi and np.isfinite([lo, hi]).all()
     assert len(torque) == 7

@@ -18,6 +18,7 @@ from assembly_service.app.problems import ProblemError, not_found, responses
 from assembly_service.app.routers.plans import get_plan_row
 from assembly_service.app.schemas import ApiModel
 from assembly_service.app.services import get_session
+from assembly_service.app.viewer import show_in_viewer, viewer_url
 from assembly_service.db.models import ExecutionRow, PlanRow
 from assembly_service.execution import traces
 from assembly_service.execution.runs import ExecutionRuns
@@ -62,6 +63,8 @@ class ExecutionResource(ApiModel):
     speed: float
     tasks: list[TaskResult]
     links: dict[str, str]
+    viewer_url: str | None = Field(default=None, description="opens the execution in the browser viewer "
+                                                             "(served beside the API by arbench serve)")
 
 
 class TraceTable(ApiModel):
@@ -89,20 +92,20 @@ def get_execution_row(execution_id: str, session: Session = Depends(get_session)
     return row
 
 
-def resource(row: ExecutionRow, runs: ExecutionRuns) -> dict[str, Any]:
+def resource(row: ExecutionRow, runs: ExecutionRuns, viewer: str | None = None) -> dict[str, Any]:
     base = f"/v1/executions/{row.id}"
     return {"id": row.id, "plan_id": row.plan_id, "status": row.status, "seed": row.request["seed"],
             "speed": row.request["speed"], "tasks": runs.task_results(row),
             "links": {"self": base, "plan": f"/v1/plans/{row.plan_id}", "events": f"{base}/events",
                       "traces": f"{base}/traces", "force_plot": f"{base}/force-plot.png",
-                      **{c: f"{base}/{c}" for c in ("pause", "resume", "step", "abort")}}}
+                      **{c: f"{base}/{c}" for c in ("pause", "resume", "step", "abort")}}, "viewer_url": viewer}
 
 
 @router.post("/v1/plans/{plan_id}/executions", status_code=202, response_model=ExecutionResource,
              responses={202: {"description": "accepted: the execution runs in a worker", "headers": {"Location": {
                  "description": "the execution's URL", "schema": {"type": "string"}}}},
                  **responses(401, 404, 422, 500)}, summary="Execute the plan on the simulated cell")
-def start_execution(response: Response, request: ExecutionRequest = Body(ExecutionRequest()),
+def start_execution(response: Response, http: Request, request: ExecutionRequest = Body(ExecutionRequest()),
                     plan_row: PlanRow = Depends(get_plan_row), runs: ExecutionRuns = Depends(get_runs)) -> dict:
     if request.scenario is not None:
         with_parts = {p["name"] for p in _package_parts(plan_row)}
@@ -113,7 +116,8 @@ def start_execution(response: Response, request: ExecutionRequest = Body(Executi
                                errors=[{"pointer": f"/scenario/offsets/{u}", "detail": "no such part"} for u in unknown])
     row = runs.start(plan_row, request.seed, request.scenario, request.speed)
     response.headers["Location"] = f"/v1/executions/{row.id}"
-    return resource(row, runs)
+    show_in_viewer(http, row.id)  # the viewer follows the newest execution
+    return resource(row, runs, viewer_url(http, row.id))
 
 
 def _package_parts(plan_row: PlanRow) -> list[dict]:
@@ -122,8 +126,9 @@ def _package_parts(plan_row: PlanRow) -> list[dict]:
 
 @router.get("/v1/executions/{execution_id}", response_model=ExecutionResource, responses=responses(401, 404, 422, 500),
             summary="An execution's status and per-task results")
-def read_execution(row: ExecutionRow = Depends(get_execution_row), runs: ExecutionRuns = Depends(get_runs)) -> dict:
-    return resource(row, runs)
+def read_execution(http: Request, row: ExecutionRow = Depends(get_execution_row),
+                   runs: ExecutionRuns = Depends(get_runs)) -> dict:
+    return resource(row, runs, viewer_url(http, row.id))
 
 
 def _control(command: str):
