@@ -17,6 +17,10 @@ FREECAD_LIB_DIRS = ("/usr/lib/freecad-python3/lib", "/usr/lib/freecad/lib", "/us
 CHROMIUM_PATHS = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
 
 
+# every `arbench serve` a test starts serves its viewer on a free port, never on the fixed default
+os.environ.setdefault("ARBENCH_VIEWER_PORT", "0")
+
+
 def strict() -> bool:
     return os.environ.get("ARBENCH_STRICT", "") not in ("", "0", "false")
 

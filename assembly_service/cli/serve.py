@@ -51,7 +51,8 @@ def _run(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("serve", help="serve the planner API and the browser viewer",
-                       description="Serve the planner HTTP API (uvicorn) and, beside it, the browser viewer (viser). Settings come from ARBENCH_* environment variables; "
+                       description="Serve the planner HTTP API (uvicorn) and, beside it, the browser viewer (viser). "
+                                   "Settings come from ARBENCH_* environment variables; "
                                    "flags override them.")
     p.add_argument("--host", default=None, help="bind address (default 127.0.0.1, or ARBENCH_HOST)")
     p.add_argument("--port", type=int, default=None, help="port (default 8000, or ARBENCH_PORT)")

@@ -24,7 +24,7 @@ from trimesh.exchange.stl import load_stl
 
 from assembly_service.package import errors as E
 from assembly_service.package.errors import ErrorItem, PackageError
-from assembly_service.package.models import ASSEMBLY_FRAME, AssemblyPackage
+from assembly_service.package.models import ASSEMBLY_FRAME, AssemblyPackage, hole_side_problems
 
 ASSEMBLY_JSON = "assembly.json"
 # Parts of these task types need a closed volume: the peg/hole and thread checks measure inside them.
@@ -252,6 +252,10 @@ def reference_problems(doc: Mapping[str, Any]) -> list[ErrorItem]:
             elif f["part"] != t[owner_role]:
                 out.append(ErrorItem(f"/tasks/{i}/{role}", f"task '{t['name']}': {role} '{fname}' belongs to "
                                                           f"'{f['part']}', not '{t[owner_role]}'"))
+        holes = {f["name"]: (f.get("primitive") or {}).get("hole") for f in frames}
+        for role, msg in hole_side_problems(t["name"], t["type"], t.get("hole_on", "fixed"), t["moving_frame"],
+                                            t["fixed_frame"], holes):
+            out.append(ErrorItem(f"/tasks/{i}/{role}", msg))
     task_names = {t["name"] for t in tasks}
     for i, pr in enumerate(doc.get("precedence", [])):
         for end in ("before", "after"):

@@ -299,6 +299,9 @@ class AssemblyPackage(Model):
                     errors.append(f"task '{t.name}': {role} '{fname}' is not a frame")
                 elif f.part != owner:
                     errors.append(f"task '{t.name}': {role} '{fname}' belongs to '{f.part}', not '{owner}'")
+            holes = {name: f.primitive.hole for name, f in frames.items() if f.primitive is not None}
+            errors += [msg for _role, msg in hole_side_problems(t.name, t.type, t.hole_on, t.moving_frame,
+                                                                 t.fixed_frame, holes)]
         tasks = {t.name for t in self.tasks}
         for i, pr in enumerate(self.precedence):
             for end in ("before", "after"):
@@ -316,6 +319,21 @@ class AssemblyPackage(Model):
 
     def task(self, name: str) -> Task:
         return next(t for t in self.tasks if t.name == name)
+
+
+def hole_side_problems(task: str, kind: str, hole_on: str, moving_frame: str, fixed_frame: str,
+                       holes: dict[str, bool | None]) -> list[tuple[str, str]]:
+    """(field, message) where a frame's primitive says peg or hole against the task's `hole_on`."""
+    if kind == "place":
+        return []
+    out = []
+    for role, name, want in (("moving_frame", moving_frame, hole_on == "moving"),
+                             ("fixed_frame", fixed_frame, hole_on == "fixed")):
+        hole = holes.get(name)
+        if hole is not None and hole != want:
+            out.append((role, f"task '{task}': {role} '{name}' is a {'hole' if hole else 'peg'}, but hole_on is "
+                              f"'{hole_on}'"))
+    return out
 
 
 def _duplicates(kind: str, names: list[str], errors: list[str]) -> None:

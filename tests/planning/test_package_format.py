@@ -54,3 +54,18 @@ def test_a_place_task_cannot_carry_a_hole_on_its_moving_part(compressor_dir):
     place["hole_on"] = "inside"
     with pytest.raises(ValidationError, match="hole_on"):
         AssemblyPackage.model_validate(doc)
+
+
+def test_hole_on_must_agree_with_the_frames_primitives(compressor_dir):
+    from assembly_service.package.errors import PackageError
+
+    doc = json.loads((compressor_dir / "assembly.json").read_text())
+    doc["tasks"][0]["hole_on"] = "moving"  # the small rotor's body is a peg, the housing's bore a hole
+    with pytest.raises(PackageError) as info:
+        validate_document(doc)
+    got = {(e.pointer, e.detail) for e in info.value.errors}
+    assert got == {
+        ("/tasks/0/moving_frame", "task 'insert_littlerotor': moving_frame 'small_rotor_body' is a peg, but hole_on is "
+                                  "'moving'"),
+        ("/tasks/0/fixed_frame", "task 'insert_littlerotor': fixed_frame 'housing_small_bore' is a hole, but hole_on is "
+                                 "'moving'")}
