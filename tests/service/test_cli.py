@@ -20,7 +20,7 @@ TOKEN = "cli-test-token"
 
 def _env(tmp_path: Path, **extra: str) -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("ARBENCH_")}
-    return {**env, "ARBENCH_DATA_DIR": str(tmp_path), **extra}
+    return {**env, "ARBENCH_DATA_DIR": str(tmp_path), "ARBENCH_VIEWER_PORT": "0", **extra}  # the viewer on a free port
 
 
 @pytest.fixture(scope="module")
