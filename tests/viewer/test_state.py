@@ -42,7 +42,9 @@ def test_the_active_state_is_highlighted_and_changes(plan, records):
     first, last = timeline.at(s[0]["t"]), timeline.at(s[-1]["t"])
     inserting = timeline.at(next(r["t"] for r in s if r["state"] == "insert"))
     assert "▶ **pregrasp** (reached → grasp)" in state_machine_markdown(first)
-    assert "▶ **insert** (inserted → release" in state_machine_markdown(inserting)
+    after_insert = next(t.target for t in plan.task("insert_littlerotor").transitions
+                        if t.source == "insert" and t.event == "inserted")
+    assert f"▶ **insert** (inserted → {after_insert}" in state_machine_markdown(inserting)
     assert "▶ **pregrasp**" not in state_machine_markdown(last)
     # every state of the machine is listed, in order, the final one last
     machine = state_machine_markdown(first)
