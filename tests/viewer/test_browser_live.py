@@ -62,6 +62,9 @@ def test_a_live_insertion_screenshot(live):
     # seconds slow under software WebGL), then the page must catch up to that moment
     wait_for(lambda: hub.viewer.state.state == "insert" and hub.viewer.state.setpoint is not None, timeout=180,
              what="an insertion under force control")
+    entered = hub.viewer.state.t
+    wait_for(lambda: hub.viewer.state.t >= entered + 2.0 or hub.viewer.state.state != "insert", timeout=60,
+             what="two seconds into the insertion")
     assert api.post(f"/v1/executions/{eid}/pause").status_code == 200
     wait_for(lambda: "status paused" in page.inner_text("body") and active_state(page) == "insert",
              what="the page to show the paused insertion")
@@ -116,8 +119,8 @@ def test_the_finished_run_plays_back_from_its_records(live):
     wait_for(lambda: hub.viewer.timeline is not None, what="playback")
     end_q = list(hub.viewer.state.q)
     end_pixels = canvas_pixels(page)
-    scrub_to(page, 0.15)
-    wait_for(lambda: (sim_time(page) or 1e9) < 0.3 * hub.viewer.timeline.end, what="the scrubbed time")
+    scrub_to(page, 0.28)  # about the first rotor's insertion
+    wait_for(lambda: (sim_time(page) or 1e9) < 0.5 * hub.viewer.timeline.end, what="the scrubbed time")
     wait_for(lambda: not np.allclose(hub.viewer.timeline.at(sim_time(page)).q, end_q, atol=1e-3),
              what="an earlier pose")
     assert np.abs(canvas_pixels(page) - end_pixels).mean() > 0.5, "the picture did not change"
