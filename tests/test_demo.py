@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 from assembly_service.cli import main
 
 
 def test_demo_exports_plans_and_executes_every_task(freecadcmd, tmp_path, capsys):
     out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--json"]) == 0
+    assert main(["demo", "--out", str(out), "--headless", "--exit", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
 
     assert (out / "package" / "assembly.json").is_file()
@@ -21,6 +22,7 @@ def test_demo_exports_plans_and_executes_every_task(freecadcmd, tmp_path, capsys
         ("insert_littlerotor", "place_lid"), ("insert_bigrotor", "place_lid")}
 
     assert result["status"] == "succeeded"
+    assert re.fullmatch(r"http://127\.0\.0\.1:\d+/viewer/executions/[0-9a-f-]{36}", result["viewer_url"])
     runs = {r["task"]: r for r in result["execution"]}
     assert set(runs) == set(seq)
     for task, run in runs.items():  # every task runs its plan machine to its final state, place_lid included

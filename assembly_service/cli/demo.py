@@ -7,16 +7,22 @@
 4. execute the plan through the API: the executor runs each task's composed-skill machine (the plan's,
    bound with the fuzzy force and dither) on the simulated iiwa, every task including place_lid, and the
    traces (CSV), the force plot (PNG, like paper 4's Fig. 7) and the event log are written to the out folder.
+
+The browser viewer is served beside the planner and its URL printed before the execution starts (at 1x, to
+be watched; `--headless` runs it as fast as possible); the demo then keeps serving until interrupted, or
+exits at once with `--exit`.
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
 import json
+import os
 import sys
 import tempfile
+import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from assembly_service.cli.files import write_atomic
 
@@ -52,64 +58,86 @@ def export_compressor(out: Path, use_freecad: bool) -> Path:
     return path
 
 
-def plan_and_execute(package_dir: Path, data_dir: Path, out: Path) -> tuple[dict, dict, dict, dict]:
-    """Plan on a local planner, then execute the plan's machines through its API (every task, place_lid too);
-    the traces (CSV) and the force plot (PNG) are saved in `out`."""
+def plan_and_execute(package_dir: Path, url: str, out: Path, speed: float) -> tuple[dict, dict, dict, dict]:
+    """Plan on the local planner at `url`, then execute the plan's machines through its API (every task,
+    place_lid too); the traces (CSV) and the force plot (PNG) are saved in `out`."""
     import httpx
 
-    from assembly_service.app.local_server import local_server
     from assembly_service.cli.execute import follow, format_result
     from assembly_service.cli.plan import Progress, format_plan, run_plan
-    from assembly_service.settings import Settings
 
-    with local_server(Settings.from_env({}, data_dir=data_dir)) as url:
-        _step(3, f"planning on the arbench planner at {url}")
-        assembly, precedence, plan = run_plan(package_dir, url, None, Progress(3))
-        print(format_plan(assembly, precedence, plan), end="")
-        for edge in precedence.get("edges", []):
-            print(f"  precedence: {edge['before']} before {edge['after']} ({edge['reason']})")
-        _step(4, "executing the plan's composed skills in the simulator (KUKA LBR iiwa 14, gripper, F/T, contact)")
-        with httpx.Client(base_url=url, timeout=60) as client:
-            resp = client.post(f"/v1/plans/{plan['id']}/executions", json={"seed": 0})
-            location = resp.headers["location"]
-            follow(client, location, len(plan["plan"]["entries"]), quiet=False)
-            execution = client.get(location).json()
-            write_atomic(out / "traces.csv", client.get(f"{location}/traces", params={"format": "csv"}).text)
-            write_atomic(out / "force_plot.png", client.get(f"{location}/force-plot.png").content)
-            events = [json.loads(line[6:]) for line in client.get(f"{location}/events").text.splitlines()
-                      if line.startswith("data: ")]
+    _step(3, f"planning on the arbench planner at {url}")
+    assembly, precedence, plan = run_plan(package_dir, url, None, Progress(3))
+    print(format_plan(assembly, precedence, plan), end="")
+    for edge in precedence.get("edges", []):
+        print(f"  precedence: {edge['before']} before {edge['after']} ({edge['reason']})")
+    _step(4, "executing the plan's composed skills in the simulator (KUKA LBR iiwa 14, gripper, F/T, contact)")
+    with httpx.Client(base_url=url, timeout=60) as client:
+        resp = client.post(f"/v1/plans/{plan['id']}/executions", json={"seed": 0, "speed": speed})
+        location = resp.headers["location"]
+        print(f"  watch it in the browser viewer: {resp.json()['viewer_url']}", flush=True)
+        follow(client, location, len(plan["plan"]["entries"]), quiet=False)
+        execution = client.get(location).json()
+        write_atomic(out / "traces.csv", client.get(f"{location}/traces", params={"format": "csv"}).text)
+        write_atomic(out / "force_plot.png", client.get(f"{location}/force-plot.png").content)
+        events = [json.loads(line[6:]) for line in client.get(f"{location}/events").text.splitlines()
+                  if line.startswith("data: ")]
     write_atomic(out / "events.jsonl", "".join(json.dumps(r) + "\n" for r in events if r["kind"] != "sample"))
     print(format_result(execution), end="")
     print(f"  traces in {out / 'traces.csv'}, force plot in {out / 'force_plot.png'}, events in {out / 'events.jsonl'}")
     return assembly, precedence, plan, execution
 
 
-def run_demo(out: Path, use_freecad: bool = True) -> dict[str, Any]:
+def run_demo(out: Path, use_freecad: bool = True, headless: bool = False, keep_serving: bool = False,
+             on_result: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+    """The whole job; `on_result` gets the result document while the planner and viewer still serve,
+    before `keep_serving` waits for Ctrl-C."""
+    from assembly_service.app.local_server import local_service
+    from assembly_service.settings import Settings
+
     out.mkdir(parents=True, exist_ok=True)
     package_dir = export_compressor(out, use_freecad)
-    _step(2, "starting the planner (temporary data folder)")
-    with tempfile.TemporaryDirectory(prefix="arbench-demo-") as data_dir:
-        assembly, precedence, plan, execution = plan_and_execute(package_dir, Path(data_dir), out)
-    result = {"package": str(package_dir), "sequence": plan["plan"]["sequence"],
-              "precedence": precedence.get("edges", []), "status": execution["status"],
-              "execution": execution["tasks"], "traces_csv": str(out / "traces.csv"),
-              "force_plot_png": str(out / "force_plot.png"), "events": str(out / "events.jsonl")}
-    write_atomic(out / "demo.json", json.dumps(result, indent=2) + "\n")
+    _step(2, "starting the planner and the browser viewer on 127.0.0.1 (temporary data folder)")
+    with tempfile.TemporaryDirectory(prefix="arbench-demo-") as data_dir, \
+            local_service(Settings.from_env({}, data_dir=Path(data_dir), viewer_port=os.environ.get("ARBENCH_VIEWER_PORT")),
+                          viewer=True) as (url, app):
+        assembly, precedence, plan, execution = plan_and_execute(package_dir, url, out, 0.0 if headless else 1.0)
+        result = {"package": str(package_dir), "sequence": plan["plan"]["sequence"],
+                  "precedence": precedence.get("edges", []), "status": execution["status"],
+                  "execution": execution["tasks"], "viewer_url": execution["viewer_url"],
+                  "traces_csv": str(out / "traces.csv"), "force_plot_png": str(out / "force_plot.png"),
+                  "events": str(out / "events.jsonl")}
+        write_atomic(out / "demo.json", json.dumps(result, indent=2) + "\n")
+        if on_result is not None:
+            on_result(result)
+        if keep_serving:
+            print(f"serving the planner at {url} and the viewer at {app.state.viewer.url} "
+                  f"(this run: {execution['viewer_url']}); Ctrl-C to stop", file=sys.stderr, flush=True)
+            try:
+                while True:
+                    time.sleep(3600)
+            except KeyboardInterrupt:
+                pass
     return result
 
 
 def _run(args: argparse.Namespace) -> int:
     # With --json, stdout carries only the JSON document; the human-readable report goes to stderr.
+    stdout = sys.stdout
+
+    def report(result: dict[str, Any]) -> None:
+        if args.json:
+            print(json.dumps(result, indent=2), file=stdout, flush=True)
+        failed = [r["task"] for r in result["execution"] if r["status"] != "succeeded"]
+        if failed:
+            print(f"arbench demo: execution failed for {', '.join(failed)}", file=sys.stderr)
+        else:
+            print(f"done: results in {args.out}; viewer {result['viewer_url']}", file=sys.stderr, flush=True)
+
     with contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext():
-        result = run_demo(Path(args.out), use_freecad=not args.no_export)
-    if args.json:
-        print(json.dumps(result, indent=2))
-    failed = [r["task"] for r in result["execution"] if r["status"] != "succeeded"]
-    if failed:
-        print(f"arbench demo: execution failed for {', '.join(failed)}", file=sys.stderr)
-        return 1
-    print(f"done: results in {args.out}", file=sys.stderr)
-    return 0
+        result = run_demo(Path(args.out), use_freecad=not args.no_export, headless=args.headless,
+                          keep_serving=not args.exit, on_result=report)
+    return 1 if any(r["status"] != "succeeded" for r in result["execution"]) else 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -118,5 +146,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "execute the plan's composed skills in the simulator.")
     p.add_argument("--out", default="out/demo", help="folder for the package, traces and demo.json (default out/demo)")
     p.add_argument("--no-export", action="store_true", help="use the committed package instead of exporting with FreeCAD")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--json", action="store_true", help="print the result as JSON (with the viewer_url)")
+    p.add_argument("--headless", action="store_true", help="nobody watches: execute as fast as possible "
+                                                           "(default 1x, to follow in the viewer)")
+    p.add_argument("--exit", action="store_true", help="exit when done instead of serving the viewer until Ctrl-C")
     p.set_defaults(handler=_run)
