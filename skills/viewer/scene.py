@@ -96,7 +96,7 @@ class SceneView:
     def _add_axes(self, world: WorldModel, plan: PlanSummary) -> None:
         """Each insertion axis: a line along the hole frame's z (the world's mates, or the plan's axis
         frames), from the bottom of the hole to a hand above its mouth."""
-        axes = {m.name: (m.fixed_frame, m.depth or m.engagement_length or 0.0) for m in world.mates}
+        axes = {m.name: (m.fixed_frame, m.depth or m.engagement_length or 0.0) for m in world.mates if m.kind != "seat"}
         axes.update({t.name: (t.axis_frame, t.depth) for t in plan.tasks if t.axis_frame is not None})
         for name, (frame, depth) in axes.items():
             try:
