@@ -12,7 +12,7 @@ set -eu
 ROOT=${1:-/var/tmp/arbench-trixie}
 MIRROR=${ARBENCH_DEBIAN_MIRROR:-http://deb.debian.org/debian}
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
-PACKAGES="freecad python3-pytest python3-numpy python3-pydantic python3-jsonschema python3-trimesh"  # python3-fcl is not in trixie: the fcl tests fail there
+PACKAGES="freecad python3-pytest python3-numpy python3-pydantic python3-jsonschema python3-trimesh python3-httpx python3-networkx"  # python3-fcl is not in trixie: the fcl tests fail there
 
 if [ "$(id -u)" -ne 0 ]; then
     echo "trixie_freecad1.sh: run as root (debootstrap and chroot need it)" >&2
@@ -20,12 +20,10 @@ if [ "$(id -u)" -ne 0 ]; then
 fi
 command -v debootstrap >/dev/null || { apt-get update -q && apt-get install -y -q debootstrap; }
 
-if [ ! -x "$ROOT/usr/bin/freecadcmd" ]; then
-    if [ ! -x "$ROOT/bin/sh" ]; then
-        debootstrap --variant=minbase trixie "$ROOT" "$MIRROR"
-    fi
-    chroot "$ROOT" sh -c "apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $PACKAGES"
+if [ ! -x "$ROOT/bin/sh" ]; then
+    debootstrap --variant=minbase trixie "$ROOT" "$MIRROR"
 fi
+chroot "$ROOT" sh -c "apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $PACKAGES"
 
 mkdir -p "$ROOT/arbench" "$ROOT/proc"
 mountpoint -q "$ROOT/arbench" || mount --bind -o ro "$REPO" "$ROOT/arbench"
