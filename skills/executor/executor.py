@@ -111,7 +111,7 @@ class Executor:
         self.recover = recover
         self.max_attempts = max_attempts
         self.control = control or Control()
-        self.stream = stream or RecordStream()
+        self.stream = stream if stream is not None else RecordStream()
         self.context = context or {}
         frames = belief.frame_names()
         for t in tasks:
