@@ -99,17 +99,22 @@ class Mate(_Model):
     analytically), or a part set on a seat (its contact comes from the meshes).
 
     `moving_frame` sits on the moving part's axis (a peg's task frame: at the top of its tip chamfer, z along
-    the insertion); `fixed_frame` at the hole's mouth, z out of the hole."""
+    the insertion); `fixed_frame` at the hole's mouth, z out of the hole. With `hole_on` "moving" (a pulley onto
+    a shaft, a nut onto a pin) the roles swap: `fixed_frame` is the peg's (top of its tip chamfer, z out of the
+    tip) and `moving_frame` the hole's mouth (z along the insertion, out of the hole towards the peg)."""
 
     name: str = Field(min_length=1)
     kind: Literal["peg_in_hole", "thread", "seat"]
+    hole_on: Literal["fixed", "moving"] = Field(default="fixed", description="which part carries the hole (or the "
+                                                "internal thread); absent: the fixed part")
     moving_part: str
     moving_frame: str
     fixed_part: str
     fixed_frame: str
     peg_diameter: float | None = Field(default=None, gt=0, description="peg_in_hole, m")
     hole_diameter: float | None = Field(default=None, gt=0, description="peg_in_hole, m")
-    depth: float | None = Field(default=None, gt=0, description="peg_in_hole: the bore's depth, m")
+    depth: float | None = Field(default=None, gt=0, description="peg_in_hole: how far the peg's tip goes into the "
+                                "hole to its stop, m (the bore's depth; a through-insertion's travel to its seat)")
     peg_chamfer: float = Field(default=0.0, ge=0, description="m")
     hole_chamfer: float = Field(default=0.0, ge=0, description="m")
     nominal_diameter: float | None = Field(default=None, gt=0, description="thread, m")

@@ -1,7 +1,9 @@
-"""`arbench plan PACKAGE [--url URL] [-o PLAN.json] [--json]`: a client of the planner API.
+"""`arbench plan PACKAGE [--url URL] [--cell CELL.yaml] [-o PLAN.json] [--json]`: a client of the planner API.
 
 It zips a package folder (or takes a .zip), uploads it, asks for the precedence graph and a plan,
-and prints the sequence with the selected skills, or writes the plan to a file.
+and prints the sequence with the selected skills, or writes the plan to a file. The robot cell is `--cell`, else
+a `cell.yaml` beside the package folder (a sample's own cell, e.g. cad_samples/belt_drive/cell.yaml), else the
+planner's default (the compressor cell).
 """
 from __future__ import annotations
 
@@ -196,11 +198,34 @@ def format_plan(assembly: dict[str, Any], precedence: dict[str, Any], plan: dict
     return "\n".join(lines) + "\n"
 
 
+CELL_FILE = "cell.yaml"  # a sample's own robot cell, beside its package folder
+
+
+def cell_request(package: Path, cell: Path | None) -> dict[str, Any]:
+    """The plan request's `cell`: the given file, else the package folder's sibling cell.yaml, else none."""
+    if cell is None:
+        beside = package.resolve().parent / CELL_FILE
+        if not (package.is_dir() and beside.is_file()):
+            return {}
+        cell = beside
+    import yaml
+
+    try:
+        doc = yaml.safe_load(cell.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ClientError(f"cell file '{cell}': {exc}") from None
+    if not isinstance(doc, dict):
+        raise ClientError(f"cell file '{cell}': not a cell document (a YAML mapping)")
+    return {"cell": doc}
+
+
 def _run(args: argparse.Namespace) -> int:
     token = args.token or os.environ.get("ARBENCH_API_TOKEN") or None
     progress = Progress(3, quiet=args.json and args.output is None)
     try:
-        assembly, precedence, plan = run_plan(Path(args.package), args.url, token, progress, timeout=args.timeout)
+        request = cell_request(Path(args.package), args.cell and Path(args.cell))
+        assembly, precedence, plan = run_plan(Path(args.package), args.url, token, progress, request=request,
+                                              timeout=args.timeout)
     except ClientError as exc:
         print(f"arbench plan: {exc}", file=sys.stderr)
         return 1
@@ -221,6 +246,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("package", metavar="PACKAGE", help="package folder (assembly.json + meshes/) or .zip")
     p.add_argument("--url", default=os.environ.get("ARBENCH_URL", DEFAULT_URL),
                    help=f"planner base URL (default {DEFAULT_URL}, or ARBENCH_URL)")
+    p.add_argument("--cell", metavar="CELL.yaml", help=f"the robot cell (default: {CELL_FILE} beside the package "
+                   "folder if there is one, else the planner's compressor cell)")
     p.add_argument("-o", "--output", metavar="PLAN.json", help="write the plan document to this file")
     p.add_argument("--json", action="store_true", help="print the plan resource as JSON")
     p.add_argument("--token", help="API token (default: ARBENCH_API_TOKEN)")

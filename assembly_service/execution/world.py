@@ -83,10 +83,10 @@ def mates(pkg: AssemblyPackage) -> list[Mate]:
     for t in pkg.tasks:
         p = t.parameters
         common = {"name": t.name, "moving_part": t.moving_part, "moving_frame": t.task_frame,
-                  "fixed_part": t.fixed_part, "fixed_frame": t.fixed_frame}
+                  "fixed_part": t.fixed_part, "fixed_frame": t.fixed_frame, "hole_on": t.hole_on}
         if isinstance(p, InsertParameters):
             out.append(Mate(kind="peg_in_hole", peg_diameter=p.peg_diameter, hole_diameter=p.hole_diameter,
-                            depth=p.insertion_length, peg_chamfer=p.peg_chamfer, hole_chamfer=p.hole_chamfer, **common))
+                            depth=p.travel or p.insertion_length, peg_chamfer=p.peg_chamfer, hole_chamfer=p.hole_chamfer, **common))
         elif isinstance(p, ScrewParameters):
             out.append(Mate(kind="thread", nominal_diameter=p.nominal_diameter, pitch=p.pitch,
                             engagement_length=p.engagement_length, **common))

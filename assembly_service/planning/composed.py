@@ -46,12 +46,12 @@ def task_machine(choice: SkillChoice, app: ApplicationParameters, process: Proce
         if process is None:
             raise PlanningError(f"task '{task}': grasp_and_insert needs process parameters")
         values |= {"insertion_force": process.insertion_force, "dither_amplitude": process.dither_amplitude,
-                   "dither_frequency": rules.dither_frequency, "insertion_length": app.insertion_length,
+                   "dither_frequency": rules.dither_frequency, "insertion_length": app.travel or app.insertion_length,
                    "seat_force": SEAT_FRACTION * abs(process.insertion_force)}
     elif choice.skill == "grasp_and_insert_position":
         values |= {"assembled_offset": _pose(app.assembled_pose), "insertion_speed": rules.position_insertion_speed}
     elif choice.skill == "grasp_and_screw":
-        values |= {"pitch": app.pitch, "engagement_length": app.engagement_length,
+        values |= {"pitch": app.pitch, "engagement_length": app.travel or app.engagement_length,
                    "final_torque": rules.screw_torque_limit}
     return _bind(choice.skill, values, task)
 

@@ -18,13 +18,17 @@ TOP_FACE_WIDTH = 0.04  # m of the hole block's top face the contact model's ring
 def mate_pair(m: Mate):
     from skills.contact import PegInHole, ScrewThread
 
+    peg = (m.moving_part, m.moving_frame)
+    hole = (m.fixed_part, m.fixed_frame)
+    if m.hole_on == "moving":  # the held part carries the hole: the fixed part's feature is the peg (or screw)
+        peg, hole = hole, peg
     if m.kind == "peg_in_hole":
-        return PegInHole.from_diameters(m.moving_part, m.moving_frame, m.fixed_part, m.fixed_frame,
+        return PegInHole.from_diameters(*peg, *hole,
                                         peg_diameter=m.peg_diameter, hole_diameter=m.hole_diameter,
                                         hole_depth=m.depth, peg_chamfer=m.peg_chamfer, hole_chamfer=m.hole_chamfer,
                                         peg_length=m.depth, top_face_width=TOP_FACE_WIDTH, tip_offset=m.peg_chamfer,
                                         name=m.name)
-    return ScrewThread(m.moving_part, m.moving_frame, m.fixed_part, m.fixed_frame,
+    return ScrewThread(*peg, *hole,
                        nominal_diameter=m.nominal_diameter, pitch=m.pitch, engagement_length=m.engagement_length,
                        name=m.name)
 
