@@ -73,7 +73,11 @@ class ExecutionRuns:
         tasks = [{"task": e.task, "status": "pending", "attempts": [], "composed_skill": e.composed_skill.name,
                   "state": None, "pose_error": None, "final_axial_force_n": None,
                   "setpoint_n": e.process_parameters.insertion_force if e.process_parameters else None,
-                  "duration_s": None} for e in plan.entries]
+                  "duration_s": None, "tool_change": None if e.tool_change_skill is None else {
+                      "task": f"{e.task}:tool_change", "status": "pending", "attempts": [],
+                      "composed_skill": e.tool_change_skill.name, "state": None, "pose_error": None,
+                      "final_axial_force_n": None, "setpoint_n": None, "duration_s": None, "tool_change": None}}
+                 for e in plan.entries]
         with self.services.db.transaction() as session:
             row = ExecutionRow(id=eid, plan_id=plan_row.id, status="queued", request=request, tasks=tasks,
                                log=f"{eid}.jsonl")

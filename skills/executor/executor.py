@@ -90,10 +90,12 @@ class TaskOutcome:
     final_axial_force_n: float | None = None
     setpoint_n: float | None = None
     duration_s: float | None = None
+    tool_change: "TaskOutcome | None" = None  # the tool change run just before this task, if any
 
     def to_json(self) -> dict:
-        return {k: getattr(self, k) for k in ("task", "status", "attempts", "composed_skill", "state", "pose_error",
-                                              "final_axial_force_n", "setpoint_n", "duration_s")}
+        out = {k: getattr(self, k) for k in ("task", "status", "attempts", "composed_skill", "state", "pose_error",
+                                             "final_axial_force_n", "setpoint_n", "duration_s")}
+        return out | {"tool_change": None if self.tool_change is None else self.tool_change.to_json()}
 
 
 class Aborted(Exception):
@@ -125,6 +127,9 @@ class Executor:
         self.cs = cell_sim or build_sim(belief, home_q, scenario=self.scenario)
         self.sim, self.runner = self.cs.sim, self.cs.runner
         self.outcomes = [TaskOutcome(t.task, t.machine.name, setpoint_n=t.setpoint_n) for t in tasks]
+        for i in range(1, len(tasks)):
+            if tasks[i].scored and not tasks[i - 1].scored:
+                self.outcomes[i].tool_change = self.outcomes[i - 1]
         self.tool: str | None = None
         self._task: str | None = None
         self._state: str | None = None
@@ -133,7 +138,8 @@ class Executor:
         self.status = "queued"
 
     def plan_outcomes(self) -> list[TaskOutcome]:
-        """The outcomes of the plan's tasks (a tool change before a task is part of that task's story)."""
+        """The outcomes of the plan's tasks (a tool change before a task is part of that task's story: its
+        `tool_change`)."""
         return [o for o, t in zip(self.outcomes, self.tasks) if t.scored]
 
     # -- the run -----------------------------------------------------------------------------------

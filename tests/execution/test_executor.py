@@ -6,7 +6,7 @@ import threading
 import pytest
 
 from assembly_service.execution.tasks import HOME_Q
-from skills.executor import Control, ControlConflict, Executor, replay, state_sequence
+from skills.executor import Control, ControlConflict, Executor, RecordStream, replay, state_sequence
 
 
 @pytest.fixture(scope="module")
@@ -106,11 +106,26 @@ def test_the_tool_change_machine_docks_at_both_stands_and_swaps_the_tool(compres
     from skills.executor import ExecutionTask
     from skills.world import Pose
 
-    _, plan, world, _ = compressor_planned
+    from assembly_service.app.routers.executions import TaskResult
+
+    _, plan, world, tasks = compressor_planned
     machine = tool_change_machine(plan.cell, "parallel_gripper", "screwdriver", plan.rules, "swap")
     task = ExecutionTask("swap", machine, "lid", "housing", Pose(xyz=[0, 0, 0], wxyz=[1, 0, 0, 0]), scored=False)
-    ex = Executor(world, [task], HOME_Q)
-    [outcome] = ex.run()
+    control = Control()
+
+    def abort_after_the_swap(rec: dict) -> None:  # the lid's machine need not run
+        if rec.get("event") == "task_succeeded" and rec["task"] == "swap":
+            control.command("abort")
+
+    ex = Executor(world, [task, next(t for t in tasks if t.task == "place_lid")], HOME_Q, control=control,
+                  stream=RecordStream(sink=abort_after_the_swap))
+    outcome, lid = ex.run()
+    assert lid.status == "aborted"
+    # the plan's task entry carries the tool change run before it (GET /v1/executions/{eid} shows it)
+    [entry] = [TaskResult.model_validate(o.to_json()) for o in ex.plan_outcomes()]
+    assert entry.task == "place_lid" and entry.tool_change.task == "swap"
+    assert entry.tool_change.composed_skill == "tool_change" and entry.tool_change.status == "succeeded"
+    assert entry.tool_change.duration_s == outcome.duration_s > 1.0 and entry.tool_change.state == "done"
     events = [(r["state"], r["event"]) for r in ex.stream.snapshot("event")]
     assert outcome.status == "succeeded" and ex.tool == "screwdriver"
     assert ("dock_old", "tool_detached") in events and ("dock_new", "tool_attached") in events

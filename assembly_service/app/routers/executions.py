@@ -53,6 +53,8 @@ class TaskResult(ApiModel):
     final_axial_force_n: float | None
     setpoint_n: float | None
     duration_s: float | None
+    tool_change: "TaskResult | None" = Field(default=None, description="the tool change run just before this task "
+                                             "(the tool_change machine: its status, state, attempts, duration)")
 
 
 class ExecutionResource(ApiModel):
