@@ -6,12 +6,14 @@ database's job; this store only puts, reads and removes files.
 """
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import re
 import tempfile
-import time
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
+from typing import Callable, Iterator
 
 _SHA256 = re.compile(r"^[0-9a-f]{64}$")
 
@@ -21,23 +23,49 @@ def sha256_hex(data: bytes) -> str:
 
 
 class MeshStore:
-    def __init__(self, root: Path, stale_temp_age: float = 3600.0) -> None:
+    """The files, plus a lock file that makes writers and sweepers of several processes take turns.
+
+    A writer holds the lock shared from checking which files exist until its rows are committed; a
+    sweeper (start-up, or removing files no row uses) holds it exclusively. So a sweeper never sees
+    a file that an uncommitted upload in another process is about to refer to, and any temporary it
+    finds belongs to a writer that died.
+    """
+
+    LOCK_NAME = ".lock"
+
+    def __init__(self, root: Path) -> None:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
-        self.sweep_temporaries(stale_temp_age)
 
-    def sweep_temporaries(self, older_than: float) -> list[Path]:
-        """Remove temp files a killed writer left behind (only old ones: another process may be writing)."""
-        cutoff = time.time() - older_than
-        removed = []
-        for tmp in self.root.glob("*/.tmp-*"):
+    @contextmanager
+    def _locked(self, mode: int) -> Iterator[None]:
+        with open(self.root / self.LOCK_NAME, "a+b") as fh:  # one open file per holder: flock is per open file
+            fcntl.flock(fh.fileno(), mode)
             try:
-                if tmp.stat().st_mtime < cutoff:
-                    tmp.unlink()
-                    removed.append(tmp)
-            except FileNotFoundError:
-                pass
-        return removed
+                yield
+            finally:
+                fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+    def writing(self) -> AbstractContextManager[None]:
+        """Hold while writing mesh files and committing the rows that refer to them."""
+        return self._locked(fcntl.LOCK_SH)
+
+    def sweeping(self) -> AbstractContextManager[None]:
+        """Hold while deciding that files are unreferenced and removing them."""
+        return self._locked(fcntl.LOCK_EX)
+
+    def sweep(self, referenced: Callable[[], set[str]]) -> tuple[list[str], list[Path]]:
+        """Remove every mesh file that `referenced()` (asked under the lock) does not name, and every
+        temporary: (digests removed, temporaries removed)."""
+        with self.sweeping():
+            keep = referenced()
+            orphans = sorted(self.all() - keep)
+            for sha in orphans:
+                self.remove(sha)
+            temporaries = [t for t in self.root.glob("*/.tmp-*") if t.is_file()]
+            for tmp in temporaries:
+                tmp.unlink(missing_ok=True)
+        return orphans, temporaries
 
     def path(self, sha256: str) -> Path:
         if not _SHA256.match(sha256):

@@ -9,6 +9,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import Match
 
 from assembly_service.package.errors import PROBLEM_BASE, PackageError
 
@@ -83,14 +84,32 @@ async def _http_error(request: Request, exc: StarletteHTTPException) -> JSONResp
     detail = exc.detail if isinstance(exc.detail, str) else title
     if exc.status_code == 404 and detail == "Not Found":
         detail = f"no route matches {request.url.path}"
-    elif exc.status_code == 405:
-        detail = f"{request.method} is not allowed on {request.url.path}"
+    headers = dict(getattr(exc, "headers", None) or {})
+    if exc.status_code == 405:
+        allowed = allowed_methods(request)
+        headers["Allow"] = ", ".join(allowed)
+        detail = f"{request.method} is not allowed on {request.url.path}; allowed: {', '.join(allowed)}"
     body = {"type": PROBLEM_BASE + slug, "title": title, "status": exc.status_code, "detail": detail,
             "instance": request.url.path, "errors": []}
-    return problem_response(body, getattr(exc, "headers", None))
+    return problem_response(body, headers or None)
+
+
+HTTP_METHODS = ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS")
+
+
+def allowed_methods(request: Request) -> list[str]:
+    """Every method some route of the app answers on this path (Starlette names only the first route's).
+
+    Each method is tried against the app's routes, so routers added later are covered too."""
+    routes = request.app.router.routes
+    return [m for m in HTTP_METHODS
+            if any(route.matches({**request.scope, "method": m})[0] == Match.FULL for route in routes)]
 
 
 async def _validation_error(request: Request, exc: RequestValidationError) -> JSONResponse:
+    malformed = [e for e in exc.errors() if e.get("type") == "json_invalid"]
+    if malformed:
+        return problem_response(_malformed_body(request, malformed[0]))
     items = []
     for e in exc.errors():
         loc = list(e.get("loc", ()))
@@ -100,6 +119,15 @@ async def _validation_error(request: Request, exc: RequestValidationError) -> JS
     body = {"type": PROBLEM_BASE + "request-validation", "title": "Invalid request", "status": 422,
             "detail": f"{head['detail']} at {head['pointer'] or '/'}", "instance": request.url.path, "errors": items}
     return problem_response(body)
+
+
+def _malformed_body(request: Request, error: dict[str, Any]) -> dict[str, Any]:
+    """The `invalid-json` problem for a request body that does not parse (FastAPI gives the offset)."""
+    ctx = error.get("ctx") or {}
+    where = f" ({ctx['error']})" if ctx.get("error") else ""
+    detail = f"the request body is not valid JSON{where}"
+    return {"type": PROBLEM_BASE + "invalid-json", "title": "The request body is not valid JSON", "status": 422,
+            "detail": detail, "instance": request.url.path, "errors": [{"pointer": "/body", "detail": detail}]}
 
 
 async def _unexpected(request: Request, exc: Exception) -> JSONResponse:

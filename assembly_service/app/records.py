@@ -4,7 +4,8 @@ A new assembly is written in one transaction; mesh files go to the store just be
 If anything fails, the transaction rolls back and every mesh file this upload created that no
 committed row refers to is removed again, so a failed upload leaves no row and no file.
 Writes and deletes hold one in-process lock, so two requests of this process never race over the
-same mesh file (several processes on one data directory are not coordinated).
+same mesh file; across processes on one data directory, the mesh store's file lock orders writers
+and sweepers (see `MeshStore`).
 """
 from __future__ import annotations
 
@@ -42,7 +43,7 @@ def _insert(services: Services, loaded: LoadedPackage) -> tuple[AssemblyRow, boo
             return existing, False
     created_files: list[str] = []
     try:
-        with services.db.transaction() as s:
+        with services.store.writing(), services.db.transaction() as s:
             row = AssemblyRow(id=str(uuid.uuid4()), content_sha256=loaded.content_sha256, name=loaded.package.name,
                               package=loaded.package.model_dump(mode="json"))
             s.add(row)
@@ -72,11 +73,26 @@ def _insert(services: Services, loaded: LoadedPackage) -> tuple[AssemblyRow, boo
 def _remove_unreferenced(services: Services, shas: list[str]) -> None:
     if not shas:
         return
-    with services.db.session() as s:
-        kept = set(s.scalars(select(MeshRow.sha256).where(MeshRow.sha256.in_(shas))))
-    for sha in set(shas) - kept:
-        services.store.remove(sha)
+    with services.store.sweeping():  # no other process is between writing a file and committing its row
+        with services.db.session() as s:
+            kept = set(s.scalars(select(MeshRow.sha256).where(MeshRow.sha256.in_(shas))))
+        for sha in set(shas) - kept:
+            services.store.remove(sha)
+            services.meshes.drop(sha)
+
+
+def sweep_orphans(services: Services) -> tuple[list[str], int]:
+    """Start-up: remove mesh files no row refers to, and temporaries, left by a process killed mid-upload.
+
+    Returns (the digests removed, how many temporaries were removed)."""
+    def referenced() -> set[str]:
+        with services.db.session() as s:
+            return set(s.scalars(select(MeshRow.sha256)))
+
+    orphans, temporaries = services.store.sweep(referenced)
+    for sha in orphans:
         services.meshes.drop(sha)
+    return orphans, len(temporaries)
 
 
 def delete_assembly(services: Services, session: Session, row: AssemblyRow) -> None:
@@ -97,10 +113,9 @@ def _delete(services: Services, session: Session, row: AssemblyRow) -> None:
         if mesh is not None:
             session.delete(mesh)
     session.commit()
-    # Files go only after the commit: a crash in between leaves an unused file, never a dangling row.
-    for sha in orphans:
-        services.store.remove(sha)
-        services.meshes.drop(sha)
+    # Files go only after the commit: a crash in between leaves an unused file (swept at start-up),
+    # never a dangling row; and only those that no upload committed meanwhile refers to.
+    _remove_unreferenced(services, sorted(orphans))
 
 
 def page(session: Session, limit: int, offset: int) -> tuple[list[AssemblyRow], int]:

@@ -6,6 +6,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from assembly_service.package.loader import package_warnings
 from assembly_service.package.models import AssemblyPackage
 from assembly_service.planning import CellConfig, Plan, SkillSelectionRules
 
@@ -32,6 +33,7 @@ class AssemblySummary(ApiModel):
 class AssemblyDetail(AssemblySummary):
     meshes: list[PartMesh]
     package: AssemblyPackage
+    warnings: list[str] = Field(default=[], description="what the loader assumed, e.g. an estimated chord error")
 
 
 class AssemblyPage(ApiModel):
@@ -63,7 +65,8 @@ def summary(row: Any) -> dict[str, Any]:
 
 def detail(row: Any) -> dict[str, Any]:
     meshes = [{"part": m.part, "mesh_sha256": m.mesh_sha256} for m in sorted(row.meshes, key=lambda m: m.part)]
-    return {**summary(row), "meshes": meshes, "package": row.package}
+    warnings = package_warnings(AssemblyPackage.model_validate(row.package))
+    return {**summary(row), "meshes": meshes, "package": row.package, "warnings": warnings}
 
 
 class PlanRequest(ApiModel):

@@ -1,6 +1,7 @@
 """What the routes share: settings, the database, the mesh store and a cache of parsed meshes."""
 from __future__ import annotations
 
+import logging
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -14,6 +15,8 @@ from assembly_service.db import Database
 from assembly_service.package.loader import UploadLimits, parse_stl
 from assembly_service.settings import Settings
 from assembly_service.storage import MeshStore
+
+log = logging.getLogger("assembly_service")
 
 
 class MeshCache:
@@ -61,7 +64,15 @@ class Services:
     def start(cls, settings: Settings) -> "Services":
         db = Database(settings.resolved_database_url)
         db.migrate()
-        return cls(settings=settings, db=db, store=MeshStore(settings.mesh_dir), meshes=MeshCache(settings.mesh_cache_size))
+        services = cls(settings=settings, db=db, store=MeshStore(settings.mesh_dir),
+                       meshes=MeshCache(settings.mesh_cache_size))
+        from assembly_service.app.records import sweep_orphans  # noqa: PLC0415 (records builds on Services)
+
+        orphans, temporaries = sweep_orphans(services)
+        if orphans or temporaries:
+            log.warning("swept %d unreferenced mesh file(s) and %d temporary file(s) left by an interrupted upload",
+                        len(orphans), temporaries)
+        return services
 
     def mesh(self, sha256: str) -> trimesh.Trimesh:
         cached = self.meshes.get(sha256)

@@ -61,6 +61,10 @@ def zip_bomb(entry: str, detail: str) -> PackageError:
                         errors=[ErrorItem("", detail, entry=entry)])
 
 
+def duplicate_file(entry: str, detail: str) -> PackageError:
+    return PackageError("duplicate-file", "A file is uploaded twice", detail, errors=[ErrorItem("", detail, entry=entry)])
+
+
 def too_many_files(detail: str) -> PackageError:
     return PackageError("too-many-files", "Too many files", detail, status=413)
 

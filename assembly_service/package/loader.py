@@ -7,6 +7,7 @@ in meters). Every refusal is a `PackageError` that names the entry, field or par
 """
 from __future__ import annotations
 
+import copy
 import hashlib
 import io
 import json
@@ -14,8 +15,9 @@ import posixpath
 import stat
 import struct
 import zipfile
+import zlib
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any, BinaryIO, Iterable, Mapping
 
 import numpy as np
 import trimesh
@@ -25,12 +27,20 @@ from trimesh.exchange.stl import load_stl
 from assembly_service.package import errors as E
 from assembly_service.package.errors import ErrorItem, PackageError
 from assembly_service.package.models import ASSEMBLY_FRAME, AssemblyPackage, hole_side_problems
+from assembly_service.package.scale import (
+    declared_size_problems,
+    estimate_chord_error,
+    oversize_hint,
+    unit_hint,
+    winding_problem,
+)
 
 ASSEMBLY_JSON = "assembly.json"
 # Parts of these task types need a closed volume: the peg/hole and thread checks measure inside them.
 VOLUME_TASK_TYPES = ("insert", "screw")
 VOLUME_TOLERANCE = 0.15  # relative; tessellation shrinks curved solids a little
 BBOX_TOLERANCE = 0.02  # relative to the part's largest extent
+DEFAULT_CHORD_ERROR = 1e-5  # m, for a package of flat faces only, which says nothing about its tessellation
 
 
 @dataclass(frozen=True)
@@ -75,6 +85,7 @@ class LoadedPackage:
     document: dict[str, Any]
     meshes: dict[str, LoadedMesh]
     content_sha256: str
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def trimeshes(self) -> dict[str, trimesh.Trimesh]:
@@ -84,11 +95,18 @@ class LoadedPackage:
 # ---------------------------------------------------------------- reading the container
 
 
-def read_zip(data: bytes, limits: UploadLimits) -> PackageFiles:
-    """The package inside a zip; refuses traversal, absolute paths, symlinks and zip bombs."""
+def read_zip(source: bytes | BinaryIO, limits: UploadLimits) -> PackageFiles:
+    """The package inside a zip; refuses traversal, absolute paths, symlinks and zip bombs.
+
+    `source` is the zip's bytes or a seekable binary file (a spooled upload). The entry count and
+    the central directory's size come from the end-of-central-directory record first, so a zip
+    with a million entries is refused before `zipfile` builds an object for each of them.
+    """
+    fh = io.BytesIO(source) if isinstance(source, (bytes, bytearray)) else source
+    _check_directory_size(fh, limits)
     try:
-        archive = zipfile.ZipFile(io.BytesIO(data))
-    except zipfile.BadZipFile as exc:
+        archive = zipfile.ZipFile(fh)
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, ValueError, OSError, EOFError) as exc:
         raise E.bad_zip(f"the upload is not a zip archive: {exc}") from None
     with archive:
         infos = archive.infolist()
@@ -115,6 +133,62 @@ def read_zip(data: bytes, limits: UploadLimits) -> PackageFiles:
     return PackageFiles(assembly_json=doc, meshes=contents)
 
 
+@dataclass(frozen=True)
+class CentralDirectory:
+    """What the end-of-central-directory record (or its zip64 twin) declares."""
+
+    entries: int
+    size: int
+
+
+_EOCD = struct.Struct("<4s4H2LH")
+_EOCD64_LOCATOR = struct.Struct("<4sLQL")
+_EOCD64 = struct.Struct("<4sQ2H2L4Q")
+_MAX_COMMENT = 0xFFFF
+# Room per entry in the central directory: its fixed 46 bytes plus a generous name, extra field and comment.
+_DIRECTORY_BYTES_PER_ENTRY = 1024
+
+
+def central_directory(fh: BinaryIO) -> CentralDirectory | None:
+    """The entry count and directory size the zip declares at its end; None when there is no such record."""
+    fh.seek(0, io.SEEK_END)
+    end = fh.tell()
+    start = max(0, end - _EOCD.size - _MAX_COMMENT)
+    fh.seek(start)
+    tail = fh.read(end - start)
+    at = tail.rfind(b"PK\x05\x06")
+    if at < 0 or at + _EOCD.size > len(tail):
+        return None
+    _, _, _, _, entries, size, _, _ = _EOCD.unpack_from(tail, at)
+    if entries != 0xFFFF and size != 0xFFFFFFFF:
+        return CentralDirectory(entries, size)
+    locator_at = at - _EOCD64_LOCATOR.size
+    if locator_at < 0 or tail[locator_at:locator_at + 4] != b"PK\x06\x07":
+        return None
+    _, _, offset, _ = _EOCD64_LOCATOR.unpack_from(tail, locator_at)
+    for candidate in (offset, start + locator_at - _EOCD64.size):  # as written, or right before the locator
+        if 0 <= candidate <= end - _EOCD64.size:
+            fh.seek(candidate)
+            record = fh.read(_EOCD64.size)
+            if record[:4] == b"PK\x06\x06":
+                fields = _EOCD64.unpack(record)
+                return CentralDirectory(fields[7], fields[8])
+    return None
+
+
+def _check_directory_size(fh: BinaryIO, limits: UploadLimits) -> None:
+    declared = central_directory(fh)
+    fh.seek(0)
+    if declared is None:
+        return  # not a zip: zipfile says why
+    if declared.entries > limits.max_files:
+        raise E.too_many_files(f"the zip declares {declared.entries} entries in its end-of-central-directory "
+                               f"record; at most {limits.max_files} are allowed")
+    if declared.size > limits.max_files * _DIRECTORY_BYTES_PER_ENTRY:
+        raise E.too_many_files(f"the zip's central directory is {declared.size} bytes; {limits.max_files} entries "
+                               f"need at most {limits.max_files * _DIRECTORY_BYTES_PER_ENTRY}")
+
+
 def _check_entry(info: zipfile.ZipInfo, limits: UploadLimits) -> None:
     name = info.filename
     if "\\" in name or "\0" in name:
@@ -136,14 +210,24 @@ def _check_entry(info: zipfile.ZipInfo, limits: UploadLimits) -> None:
 
 
 def _read_entry(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> bytes:
-    # Read at most the declared size + 1: a lying header cannot make us inflate more than that.
+    """The entry's bytes. At most the declared size + 1 is inflated, so a lying header costs nothing:
+    more data than declared is a zip bomb (413); less, or a wrong CRC, is a corrupt zip (422)."""
+    probe = copy.copy(info)
+    probe.file_size = info.file_size + 1
+    del probe.CRC  # zipfile checks the CRC when the entry ends; it is checked here, after the size
     try:
-        with archive.open(info) as fh:
+        with archive.open(probe) as fh:
             data = fh.read(info.file_size + 1)
-    except (zipfile.BadZipFile, NotImplementedError, OSError, EOFError) as exc:
+    except (zipfile.BadZipFile, NotImplementedError, OSError, EOFError, zlib.error) as exc:
         raise E.bad_zip(f"zip entry '{info.filename}' cannot be read: {exc}", entry=info.filename) from None
-    if len(data) != info.file_size:
-        raise E.zip_bomb(info.filename, f"zip entry '{info.filename}' is larger than its header says")
+    if len(data) > info.file_size:
+        raise E.zip_bomb(info.filename, f"zip entry '{info.filename}' holds more than the {info.file_size} bytes "
+                                        f"its header declares")
+    if len(data) < info.file_size:
+        raise E.bad_zip(f"zip entry '{info.filename}' holds {len(data)} bytes, fewer than the {info.file_size} "
+                        f"its header declares", entry=info.filename)
+    if zlib.crc32(data) != info.CRC:
+        raise E.bad_zip(f"zip entry '{info.filename}' is corrupt (CRC-32 mismatch)", entry=info.filename)
     return data
 
 
@@ -167,11 +251,16 @@ def files_from_parts(assembly_json: bytes, stl_files: Mapping[str, bytes], limit
         base = posixpath.basename(filename.replace("\\", "/"))
         if not base.lower().endswith(".stl"):
             raise E.bad_zip(f"uploaded file '{filename}' is not an .stl", entry=filename)
+        if f"meshes/{base}" in meshes:
+            raise E.duplicate_file(filename, f"two uploaded files are both named '{base}'; each mesh file may come once")
         meshes[f"meshes/{base}"] = data
     return PackageFiles(assembly_json=assembly_json, meshes=meshes)
 
 
 # ---------------------------------------------------------------- assembly.json
+
+
+MAX_JSON_DEPTH = 32  # assembly.json needs about 6 levels; deeper documents are refused before validation
 
 
 def parse_document(raw: bytes) -> dict[str, Any]:
@@ -181,9 +270,28 @@ def parse_document(raw: bytes) -> dict[str, Any]:
         raise E.invalid_json(f"{ASSEMBLY_JSON} is not UTF-8: {exc}") from None
     except json.JSONDecodeError as exc:
         raise E.invalid_json(f"{ASSEMBLY_JSON}: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    except RecursionError:
+        raise E.invalid_json(f"{ASSEMBLY_JSON} is nested too deeply; at most {MAX_JSON_DEPTH} levels are "
+                             f"allowed") from None
     if not isinstance(doc, dict):
         raise E.invalid_json(f"{ASSEMBLY_JSON} must hold a JSON object, not {type(doc).__name__}")
+    depth = json_depth(doc)
+    if depth > MAX_JSON_DEPTH:
+        raise E.invalid_json(f"{ASSEMBLY_JSON} is nested {depth} levels deep; at most {MAX_JSON_DEPTH} are allowed")
     return doc
+
+
+def json_depth(value: Any) -> int:
+    """How deeply arrays and objects nest in a parsed JSON value (iteratively: no recursion limit)."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        node, depth = stack.pop()
+        children = node.values() if isinstance(node, dict) else node if isinstance(node, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, depth)
+        stack.extend((c, depth + 1) for c in children if isinstance(c, (dict, list)))
+    return deepest
 
 
 def json_pointer(loc: Iterable[Any]) -> str:
@@ -206,6 +314,8 @@ def validate_document(doc: dict[str, Any]) -> AssemblyPackage:
 def _schema_item(e: Mapping[str, Any]) -> ErrorItem:
     loc = [p for p in e["loc"] if not (isinstance(p, str) and p in ("insert", "place", "screw"))]
     msg = str(e["msg"]).removeprefix("Value error, ")
+    if str(e.get("type", "")).startswith("string_") and isinstance(e.get("input"), str):
+        msg = f"{msg}; got {e['input']!r}"  # repr: a trailing space or a tab shows
     return ErrorItem(pointer=json_pointer(loc), detail=msg)
 
 
@@ -337,6 +447,8 @@ def load_meshes(pkg: AssemblyPackage, files: PackageFiles, limits: UploadLimits)
             problems.append(ErrorItem(f"/parts/{i}/mesh_sha256",
                                       f"part '{part.name}': mesh_sha256 does not match the bytes of '{part.mesh}'",
                                       part=part.name))
+    if not problems:
+        problems.extend(declared_size_problems(pkg, parsed))
     if problems:
         raise E.mesh_errors(problems)
     return {
@@ -354,16 +466,16 @@ def _mesh_problems(i: int, part: Any, mesh: trimesh.Trimesh, needs_volume: bool,
     declared_lo, declared_hi = np.asarray(part.bounding_box.min), np.asarray(part.bounding_box.max)
     declared_extent = float(np.max(declared_hi - declared_lo))
     if extent > limits.max_part_extent:
+        hint = unit_hint(extent / declared_extent) if declared_extent > 0 else ""
         out.append(ErrorItem(where, f"part '{part.name}': the mesh is {extent:g} m across; the package must be in "
-                                    f"meters (was it exported in millimetres?)", part=part.name))
+                                    f"meters{hint or oversize_hint(extent)}", part=part.name))
         return out
     if extent <= 0:
         out.append(ErrorItem(where, f"part '{part.name}': the mesh is degenerate (zero size)", part=part.name))
         return out
     tol = max(1e-4, BBOX_TOLERANCE * max(extent, declared_extent))
     if np.any(np.abs(lo - declared_lo) > tol) or np.any(np.abs(hi - declared_hi) > tol):
-        scale = extent / declared_extent if declared_extent > 0 else float("inf")
-        hint = " (a unit mismatch: mm vs m?)" if scale > 50 or scale < 0.02 else ""
+        hint = unit_hint(extent / declared_extent) if declared_extent > 0 else ""
         out.append(ErrorItem(f"/parts/{i}/bounding_box",
                              f"part '{part.name}': mesh bounds {np.round(lo, 6).tolist()}..{np.round(hi, 6).tolist()} m "
                              f"do not match the declared bounding box{hint}", part=part.name))
@@ -376,7 +488,11 @@ def _mesh_problems(i: int, part: Any, mesh: trimesh.Trimesh, needs_volume: bool,
             if abs(volume - part.volume) > VOLUME_TOLERANCE * part.volume:
                 out.append(ErrorItem(f"/parts/{i}/volume",
                                      f"part '{part.name}': the mesh encloses {volume:.6g} m^3 but the package declares "
-                                     f"{part.volume:.6g} m^3", part=part.name))
+                                     f"{part.volume:.6g} m^3{unit_hint(volume / part.volume, power=3)}",
+                                     part=part.name))
+    winding = winding_problem(part.name, mesh)
+    if winding is not None:
+        out.append(ErrorItem(where, winding, part=part.name))
     return out
 
 
@@ -398,8 +514,33 @@ def content_digest(doc: Mapping[str, Any], mesh_files: Mapping[str, bytes]) -> s
     return h.hexdigest()
 
 
+def with_chord_error(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]) -> AssemblyPackage:
+    """The package with `tessellation.linear_deflection` estimated from the meshes when it was not given.
+
+    The collision tolerances of the liaison and precedence graphs derive from the chord error, so a
+    package from a producer that does not state it gets the largest per-part estimate, marked `derived`.
+    """
+    if pkg.tessellation.linear_deflection is not None:
+        return pkg
+    estimates = [e for e in (estimate_chord_error(m) for m in meshes.values()) if e is not None]
+    derived = max(estimates, default=DEFAULT_CHORD_ERROR)
+    tessellation = pkg.tessellation.model_copy(update={"linear_deflection": max(derived, 1e-9), "derived": True})
+    return pkg.model_copy(update={"tessellation": tessellation})
+
+
+def package_warnings(pkg: AssemblyPackage) -> list[str]:
+    """What the loader assumed about a package (its stored form says so, so this is stable)."""
+    out = []
+    if pkg.tessellation.derived and pkg.tessellation.linear_deflection is not None:
+        out.append(f"tessellation.linear_deflection was not given: the chord error was estimated from the meshes "
+                   f"as {pkg.tessellation.linear_deflection:.3g} m, and the collision tolerances derive from it")
+    return out
+
+
 def load_package(files: PackageFiles, limits: UploadLimits) -> LoadedPackage:
     doc = parse_document(files.assembly_json)
     pkg = validate_document(doc)
     meshes = load_meshes(pkg, files, limits)
-    return LoadedPackage(package=pkg, document=doc, meshes=meshes, content_sha256=content_digest(doc, files.meshes))
+    pkg = with_chord_error(pkg, {name: m.mesh for name, m in meshes.items()})
+    return LoadedPackage(package=pkg, document=doc, meshes=meshes, content_sha256=content_digest(doc, files.meshes),
+                         warnings=package_warnings(pkg))

@@ -23,7 +23,8 @@ Name = Annotated[str, Field(min_length=1, max_length=128, pattern=r"^[A-Za-z_][A
 
 
 class Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=False)
+    # allow_inf_nan=False: every float of the format refuses NaN and +-Inf (and 1e400, which JSON parses as Inf).
+    model_config = ConfigDict(extra="forbid", frozen=False, allow_inf_nan=False)
 
 
 class Pose(Model):
@@ -31,13 +32,6 @@ class Pose(Model):
 
     xyz: Vec3
     wxyz: Quat
-
-    @field_validator("xyz")
-    @classmethod
-    def _finite(cls, v: list[float]) -> list[float]:
-        if not all(math.isfinite(c) for c in v):
-            raise ValueError("xyz must be finite")
-        return v
 
     @field_validator("wxyz")
     @classmethod
@@ -62,15 +56,22 @@ class Units(Model):
 
 
 class Source(Model):
-    model: str = Field(description="file name of the FreeCAD model the package was exported from")
-    sha256: str = Field(pattern=r"^[0-9a-f]{64}$", description="sha256 of the source model file")
-    freecad_version: str
-    exporter: str = Field(description="name and version of the exporter")
+    """Provenance: where the package came from. Only the exporter is required of a producer."""
+
+    model: str | None = Field(default=None, description="file name of the CAD model the package was exported from")
+    sha256: str | None = Field(default=None, pattern=r"^[0-9a-f]{64}$", description="sha256 of the source model file")
+    freecad_version: str | None = Field(default=None, description="FreeCAD's version, when FreeCAD exported it")
+    exporter: str = Field(description="name and version of the exporter (a workbench, a STEP converter, a script)")
 
 
 class Tessellation(Model):
-    linear_deflection: float = Field(gt=0, description="max chord error used for the STL meshes, m")
-    angular_deflection: float = Field(gt=0, description="max angle between adjacent facet normals, rad")
+    """How the meshes were made. Optional provenance: without the chord error the loader estimates it."""
+
+    linear_deflection: float | None = Field(default=None, gt=0, description="max chord error used for the STL meshes, m")
+    angular_deflection: float | None = Field(default=None, gt=0,
+                                             description="max angle between adjacent facet normals, rad")
+    derived: bool = Field(default=False, description="true when the loader estimated linear_deflection from the "
+                                                     "meshes, because the package did not give it")
     smallest_clearance: float | None = Field(
         default=None, gt=0, description="the smallest diametral clearance of the assembly's tasks, m"
     )
@@ -254,7 +255,7 @@ class AssemblyPackage(Model):
     units: Units = Units()
     assembly_frame: Literal["assembly"] = ASSEMBLY_FRAME
     source: Source
-    tessellation: Tessellation
+    tessellation: Tessellation = Field(default_factory=Tessellation)
     parts: list[Part] = Field(min_length=1)
     frames: list[Frame] = []
     tasks: list[Task] = []

@@ -17,7 +17,7 @@ MIN_CONTACT_TOLERANCE = 1e-4  # m
 
 def contact_tolerance(pkg: AssemblyPackage) -> float:
     """Two parts are in contact when their meshes are closer than this: twice the chord error, at least 0.1 mm."""
-    return max(2.0 * pkg.tessellation.linear_deflection, MIN_CONTACT_TOLERANCE)
+    return max(2.0 * (pkg.tessellation.linear_deflection or 0.0), MIN_CONTACT_TOLERANCE)
 
 
 

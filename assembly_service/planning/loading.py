@@ -7,6 +7,7 @@ from pathlib import Path
 import trimesh
 from pydantic import ValidationError
 
+from assembly_service.package.loader import with_chord_error
 from assembly_service.package.models import AssemblyPackage
 from assembly_service.planning.errors import PlanningError
 
@@ -32,4 +33,4 @@ def load_package_dir(path: str | Path) -> tuple[AssemblyPackage, dict[str, trime
         if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
             raise PlanningError(f"part '{part.name}': mesh '{part.mesh}' has no triangles")
         meshes[part.name] = mesh
-    return pkg, meshes
+    return with_chord_error(pkg, meshes), meshes

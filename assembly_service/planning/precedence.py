@@ -49,7 +49,7 @@ Progress = Callable[[float, str], None]
 
 def sweep_tolerance(pkg: AssemblyPackage) -> float:
     """The erosion of a moving part: twice the chord error, at least 0.2 mm."""
-    return max(2.0 * pkg.tessellation.linear_deflection, MIN_SWEEP_TOLERANCE)
+    return max(2.0 * (pkg.tessellation.linear_deflection or 0.0), MIN_SWEEP_TOLERANCE)
 
 
 

@@ -81,16 +81,3 @@ def test_mesh_store_is_content_addressed_and_atomic(tmp_path):
     assert store.all() == set() and not (tmp_path / "m" / sha[:2]).exists()
     with pytest.raises(ValueError):
         store.path("../../etc/passwd")
-
-
-def test_mesh_store_sweeps_stale_temporaries(tmp_path):
-    import os  # noqa: PLC0415
-
-    fan = tmp_path / "m" / "ab"
-    fan.mkdir(parents=True)
-    old, fresh = fan / ".tmp-old.stl", fan / ".tmp-fresh.stl"
-    old.write_bytes(b"half a mesh")
-    fresh.write_bytes(b"being written")
-    os.utime(old, (0, 0))
-    MeshStore(tmp_path / "m")
-    assert not old.exists() and fresh.exists()

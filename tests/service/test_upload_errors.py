@@ -252,7 +252,7 @@ def test_mesh_in_millimetres(client, app, stack):
     mm = trimesh.creation.box((100.0, 100.0, 10.0))  # the plate, exported in mm
     stack.meshes["meshes/plate.stl"] = stl(mm)
     body = _mesh_problem(client, stack)
-    assert body["errors"][0]["part"] == "plate" and "millimetres" in body["errors"][0]["detail"]
+    assert body["errors"][0]["part"] == "plate" and "in mm" in body["errors"][0]["detail"]
 
 
 def test_mesh_that_does_not_match_its_bounding_box(client, app, stack):
