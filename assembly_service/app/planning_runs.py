@@ -9,11 +9,13 @@ from __future__ import annotations
 from typing import Any, Callable
 
 import trimesh
+from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
 from assembly_service.app.problems import ProblemError
 from assembly_service.app.services import Services
 from assembly_service.db.models import AssemblyRow
+from assembly_service.package.loader import json_pointer
 from assembly_service.package.models import AssemblyPackage
 from assembly_service.planning import precedence as precedence_module
 from assembly_service.planning import (
@@ -33,7 +35,15 @@ from assembly_service.planning import (
 
 
 def package_of(row: AssemblyRow) -> AssemblyPackage:
-    return AssemblyPackage.model_validate(row.package)
+    """The stored package; one that today's format refuses (stored by an older, laxer version) is a 422."""
+    try:
+        return AssemblyPackage.model_validate(row.package)
+    except ValidationError as exc:
+        items = [{"pointer": json_pointer(e["loc"]), "detail": str(e["msg"])} for e in exc.errors()]
+        raise ProblemError(422, "schema-validation", "The stored package does not match the schema",
+                           f"assembly '{row.id}' was stored by an older version and is no longer valid: "
+                           f"{items[0]['detail']} at {items[0]['pointer']}; delete it and upload it again",
+                           errors=items) from None
 
 
 def meshes_of(services: Services, row: AssemblyRow) -> dict[str, trimesh.Trimesh]:

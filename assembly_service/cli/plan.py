@@ -144,7 +144,14 @@ def _problem_text(status: int, p: dict[str, Any]) -> str:
     for key in ("tasks", "parts"):
         if p.get(key):
             lines.append(f"  {key}: {', '.join(p[key])}")
+    if isinstance(p.get("direction"), list):
+        lines.append(f"  direction: {format_direction(p['direction'])} (assembly frame)")
     return "\n".join(lines)
+
+
+def format_direction(v: list[Any]) -> str:
+    """A direction as text, e.g. '(0, 0, 1)'; + 0.0 turns a -0 into 0."""
+    return "(" + ", ".join(f"{float(c) + 0.0:g}" if isinstance(c, (int, float)) else str(c) for c in v) + ")"
 
 
 def run_plan(package: Path, url: str, token: str | None, progress: Progress, timeout: float = 300.0,

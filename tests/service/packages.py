@@ -110,6 +110,18 @@ def stack_package(name: str = "stack") -> Package:
     return Package(doc, meshes)
 
 
+def blocked_package(name: str = "blocked") -> Package:
+    """The stack with a fixed roof right on top of the peg: the peg can never leave (a task-blocked problem)."""
+    pkg = stack_package(name=name)
+    roof = trimesh.creation.box((0.02, 0.02, 0.01))
+    pkg.meshes["meshes/roof.stl"] = stl(roof)
+    pkg.doc["parts"].append({"name": "roof", "mesh": "meshes/roof.stl", "fixed": True,
+                             "placement": {"xyz": [0.08, 0.08, 0.055], "wxyz": IDENTITY, "relative_to": "assembly"},
+                             "volume": float(roof.volume), "center_of_mass": [0.0, 0.0, 0.0],
+                             "bounding_box": {"min": roof.bounds[0].tolist(), "max": roof.bounds[1].tolist()}})
+    return pkg
+
+
 def open_stl(data: bytes) -> bytes:
     """The same mesh with its top faces removed: same bounds, loads fine, but encloses no volume."""
     mesh = trimesh.Trimesh(**load_stl(io.BytesIO(data)))

@@ -10,40 +10,24 @@ from pathlib import Path
 import pytest
 
 from assembly_service.cli import main
-from assembly_service.app.local_server import free_port, wait_healthy
+from assembly_service.app.local_server import free_port
 from tests.service.packages import stack_package
+from tests.service.serve import ARBENCH, serve_env, serve_process
 
-# The `arbench` console script's entry point, run by this interpreter (works without the script on PATH).
-ARBENCH = [sys.executable, "-c", "import sys; from assembly_service.cli import main; sys.exit(main())"]
 TOKEN = "cli-test-token"
 
 
 def _env(tmp_path: Path, **extra: str) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("ARBENCH_")}
-    return {**env, "ARBENCH_DATA_DIR": str(tmp_path), "ARBENCH_VIEWER_PORT": "0", **extra}  # the viewer on a free port
+    return serve_env(tmp_path, **extra)
 
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     """`arbench serve` with a token, as a subprocess; stopped (by its pid) after the module."""
     data = tmp_path_factory.mktemp("serve")
-    port = free_port()
-    log = open(data / "serve.log", "w")  # a file, not a pipe: a full pipe would stall the server
-    proc = subprocess.Popen([*ARBENCH, "serve", "--port", str(port), "--log-level", "warning"],
-                            env=_env(data, ARBENCH_API_TOKEN=TOKEN), stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        wait_healthy(url, timeout=60)
+    with serve_process(data, ARBENCH_API_TOKEN=TOKEN) as (url, _proc):
         assert "bearer token required" in (data / "serve.log").read_text()
         yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=5)
-        log.close()
 
 
 def test_serve_refuses_non_loopback_without_token(tmp_path):

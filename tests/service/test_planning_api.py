@@ -7,11 +7,10 @@ from pathlib import Path
 
 import networkx as nx
 import pytest
-import trimesh
 
 from assembly_service.app import planning_runs
 from assembly_service.cli.plan import zip_package
-from tests.service.packages import stack_package, stl, upload
+from tests.service.packages import blocked_package, stack_package, upload
 
 COMPRESSOR_TASKS = {"insert_littlerotor", "insert_bigrotor", "place_lid"}
 
@@ -156,13 +155,7 @@ def test_user_precedence_conflict_is_reported(client, stack):
 
 
 def test_blocked_task_is_a_422(client):
-    pkg = stack_package()
-    roof = trimesh.creation.box((0.02, 0.02, 0.01))  # fixed, right on top of the peg: the peg can never leave
-    pkg.meshes["meshes/roof.stl"] = stl(roof)
-    pkg.doc["parts"].append({"name": "roof", "mesh": "meshes/roof.stl", "fixed": True,
-                             "placement": {"xyz": [0.08, 0.08, 0.055], "wxyz": [1, 0, 0, 0], "relative_to": "assembly"},
-                             "volume": float(roof.volume), "center_of_mass": [0, 0, 0],
-                             "bounding_box": {"min": roof.bounds[0].tolist(), "max": roof.bounds[1].tolist()}})
+    pkg = blocked_package()
     assembly = upload(client, pkg).json()
     resp = client.get(assembly["links"]["precedence_graph"])
     assert resp.status_code == 422, resp.text
