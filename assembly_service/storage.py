@@ -107,4 +107,4 @@ class MeshStore:
 
     def all(self) -> set[str]:
         """Every stored digest (for tests and garbage checks)."""
-        return {p.stem for p in self.root.glob("*/*.stl")}
+        return {p.stem for p in self.root.glob("*/*.stl") if _SHA256.match(p.stem)}  # not the .tmp-* files

@@ -79,7 +79,13 @@ async def _package_error(request: Request, exc: PackageError) -> JSONResponse:
                              "instance": request.url.path, "errors": [e.as_dict() for e in exc.errors]})
 
 
+# FastAPI's words for a JSON body that json.loads could not finish (e.g. nested too deeply: a RecursionError).
+_FASTAPI_BODY_ERROR = "There was an error parsing the body"
+
+
 async def _http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+    if exc.status_code == 400 and exc.detail == _FASTAPI_BODY_ERROR:
+        return problem_response(_malformed_body(request, {"ctx": {"error": "it does not parse, or nests too deeply"}}))
     slug, title = _HTTP_SLUGS.get(exc.status_code, ("http-error", "HTTP error"))
     detail = exc.detail if isinstance(exc.detail, str) else title
     if exc.status_code == 404 and detail == "Not Found":

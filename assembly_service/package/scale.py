@@ -49,29 +49,50 @@ def oversize_hint(extent: float) -> str:
     return f"; was it exported in another unit? ({sizes})"
 
 
+def extents_about(mesh: trimesh.Trimesh, axis: np.ndarray) -> tuple[float, float, float]:
+    """(smallest width across `axis`, largest width across it, length along it), m; `axis` in the mesh's frame."""
+    axis = axis / np.linalg.norm(axis)
+    helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u)
+    w = np.cross(axis, u)
+    v = np.asarray(mesh.vertices)
+    across = sorted(float(np.ptp(v @ d)) for d in (u, w))
+    return across[0], across[1], float(np.ptp(v @ axis))
+
+
 def declared_size_problems(pkg: AssemblyPackage, meshes: dict[str, trimesh.Trimesh]) -> list[ErrorItem]:
-    """Diameters and insertion lengths that the tasks' meshes cannot hold, with the likely unit named."""
+    """Diameters and lengths that the tasks' meshes cannot hold, with the likely unit named.
+
+    A diameter must fit across the part (perpendicular to the task's axis), a length along it."""
     out: list[ErrorItem] = []
     for i, task in enumerate(pkg.tasks):
         p = task.parameters
-        sizes: Iterable[tuple[str, float, str]]
+        # Which part carries the hole (or the internal thread): format 1.1's hole_on, the fixed one before it.
+        peg, hole = ((task.moving_part, task.fixed_part) if getattr(task, "hole_on", "fixed") == "fixed"
+                     else (task.fixed_part, task.moving_part))
+        sizes: Iterable[tuple[str, float, str, bool]]  # field, value, part, measured across the axis
         if p.type == "insert":
-            sizes = (("peg_diameter", p.peg_diameter, task.moving_part), ("hole_diameter", p.hole_diameter,
-                     task.fixed_part), ("insertion_length", p.insertion_length, task.moving_part))
+            sizes = (("peg_diameter", p.peg_diameter, peg, True), ("hole_diameter", p.hole_diameter, hole, True),
+                     ("insertion_length", p.insertion_length, peg, False))
         elif p.type == "screw":
-            sizes = (("nominal_diameter", p.nominal_diameter, task.moving_part),
-                     ("engagement_length", p.engagement_length, task.moving_part))
+            sizes = (("nominal_diameter", p.nominal_diameter, peg, True),
+                     ("engagement_length", p.engagement_length, peg, False))
         else:
             continue
-        for field, value, part in sizes:
+        for field, value, part, across in sizes:
             mesh = meshes.get(part)
             if mesh is None:
                 continue
-            extent = float(np.max(mesh.extents))
-            if value > DIAMETER_SLACK * extent:  # a mesh larger than a feature is normal; smaller is not
+            placement = pkg.part(part).placement
+            rotation = trimesh.transformations.quaternion_matrix(placement.wxyz)[:3, :3]
+            narrow, wide, along = extents_about(mesh, rotation.T @ np.asarray(task.assembly_direction))
+            room, scale = (wide, narrow) if across else (along, along)
+            if value > DIAMETER_SLACK * room:  # a mesh larger than a feature is normal; smaller is not
                 out.append(ErrorItem(f"/tasks/{i}/parameters/{field}",
-                                     f"task '{task.name}': {field} {value:g} m does not fit part '{part}', whose mesh "
-                                     f"is {extent:.6g} m across{unit_hint(extent / value)}", part=part))
+                                     f"task '{task.name}': {field} {value:g} m does not fit part '{part}', which "
+                                     f"measures {room:.6g} m {'across' if across else 'along'} the task's axis"
+                                     f"{unit_hint(scale / value)}", part=part))
     return out
 
 

@@ -2,16 +2,14 @@
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from assembly_service.cli import main
 from assembly_service.app.local_server import free_port
-from tests.service.packages import stack_package
+from tests.service.packages import blocked_package, stack_package
 from tests.service.serve import ARBENCH, serve_env, serve_process
 
 TOKEN = "cli-test-token"
@@ -102,3 +100,12 @@ def test_plan_reports_a_precedence_cycle(server, tmp_path, capsys, monkeypatch):
     assert main(["plan", str(tmp_path / "cyclic"), "--url", server]) == 1
     err = capsys.readouterr().err
     assert "HTTP 422 No feasible assembly sequence" in err and "tasks: " in err and "insert_peg" in err
+
+
+def test_plan_prints_the_direction_of_a_blocked_task(server, tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("ARBENCH_API_TOKEN", TOKEN)
+    blocked_package().write(tmp_path / "blocked")
+    assert main(["plan", str(tmp_path / "blocked"), "--url", server]) == 1
+    err = capsys.readouterr().err
+    assert "HTTP 422 A task cannot be done" in err and "direction: (0, 0, 1) (assembly frame)" in err
+    assert "-0" not in err
