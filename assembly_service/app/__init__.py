@@ -59,5 +59,16 @@ def _openapi(app: FastAPI) -> dict[str, Any]:
         from assembly_service.app.routers import events  # noqa: PLC0415
 
         schema.setdefault("components", {}).setdefault("schemas", {}).update({**upload.SCHEMAS, **events.SCHEMAS})
+        if not app.state.services.settings.auth_required:
+            _without_security(schema)  # this server takes no token, so its schema asks for none
         app.openapi_schema = problems.problem_openapi(schema)
     return app.openapi_schema
+
+
+def _without_security(schema: dict[str, Any]) -> None:
+    for path_item in schema.get("paths", {}).values():
+        for op in path_item.values():
+            if isinstance(op, dict):
+                op.pop("security", None)
+                op.get("responses", {}).pop("401", None)
+    schema.get("components", {}).pop("securitySchemes", None)

@@ -1,6 +1,7 @@
 """Choosing a graph format from `?format=` or the Accept header."""
 from __future__ import annotations
 
+import math
 from enum import Enum
 
 from assembly_service.app.problems import ProblemError
@@ -37,6 +38,7 @@ def choose(explicit: GraphFormat | None, accept: str | None) -> GraphFormat:
                     q = float(value)
                 except ValueError:
                     q = 0.0
+                q = q if math.isfinite(q) else 0.0
         if q <= 0:
             continue
         if media in _ALIASES:

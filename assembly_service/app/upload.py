@@ -30,6 +30,7 @@ SCHEMAS = {
     "PackageUpload": {
         "title": "PackageUpload", "type": "object",
         "description": "either `file` (the zip), or `assembly` (assembly.json) with `meshes` (the STL files)",
+        "anyOf": [{"required": ["file"]}, {"required": ["assembly"]}],
         "properties": {
             "file": {"type": "string", "format": "binary"},
             "assembly": {"type": "string", "format": "binary"},

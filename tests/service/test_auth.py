@@ -49,6 +49,15 @@ def test_health_and_openapi_stay_open(token_client):
     assert token_client.get("/healthz").status_code == 200
     schema = token_client.get("/openapi.json").json()
     assert schema["components"]["securitySchemes"]["HTTPBearer"]["scheme"] == "bearer"
+    assert all(op.get("security") for path, item in schema["paths"].items() if path.startswith("/v1")
+               for op in item.values())
+
+
+def test_a_server_without_a_token_asks_for_none_in_its_schema(client):
+    schema = client.get("/openapi.json").json()
+    assert "securitySchemes" not in schema.get("components", {})
+    assert not any("security" in op or "401" in op["responses"] for item in schema["paths"].values()
+                   for op in item.values())
 
 
 @pytest.mark.parametrize("host", ["0.0.0.0", "192.168.1.20", "::", "example.org"])

@@ -11,6 +11,7 @@ import zipfile
 from tests.service.packages import blocked_package, stack_package, upload
 
 PROBLEM = "application/problem+json"
+NEGATIVE_ZERO = re.compile(r"(?<![\w.-])-0(?![.\deE])")  # "-0" alone, as in "(-0, -0, 1)"; not "-0.5", not in ids
 
 
 def _routes(client) -> dict[str, set[str]]:
@@ -119,10 +120,11 @@ def test_no_negative_zero_in_directions(client):
     resp = client.get(blocked["links"]["precedence_graph"])
     assert resp.status_code == 422
     assert resp.json()["direction"] == [0.0, 0.0, 1.0]
-    assert not _negative_zeros(resp.json()) and not re.search(r"-0(?![.\d])", resp.text), resp.text
+    texts = [resp.json()["detail"], *(e["detail"] for e in resp.json()["errors"])]
+    assert not _negative_zeros(resp.json()) and not any(NEGATIVE_ZERO.search(t) for t in texts), texts
     fine = upload(client, stack_package(name="fine")).json()
     for link in (fine["links"]["precedence_graph"], fine["links"]["liaison_graph"]):
         graph = client.get(link)
         assert graph.status_code == 200 and not _negative_zeros(json.loads(graph.text)), link
         dot = client.get(link, params={"format": "dot"}).text
-        assert not re.search(r"(?<![\d.e])-0(?![.\d])", dot), dot
+        assert not NEGATIVE_ZERO.search(dot.replace(fine["id"], "")), dot

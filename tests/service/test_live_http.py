@@ -1,15 +1,16 @@
 """Real HTTP through uvicorn on 127.0.0.1, and a schemathesis run against the live OpenAPI schema."""
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import httpx
 import pytest
-import schemathesis
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
-from assembly_service.settings import Settings
 from assembly_service.app.local_server import local_server as live_server
+from assembly_service.settings import Settings
 from tests.service.packages import stack_package
+from tests.service.serve import serve_process
 
 
 @pytest.fixture(scope="module")
@@ -17,17 +18,6 @@ def live_url(tmp_path_factory):
     data = tmp_path_factory.mktemp("live")
     with live_server(Settings(data_dir=data)) as url:
         yield url
-
-
-def _known_ids(url: str) -> dict[str, str]:
-    """An assembly and a plan to find, so the id-taking routes see real rows as well as unknown ids."""
-    resp = httpx.post(f"{url}/v1/assemblies", content=stack_package(name="for_schemathesis").zip(),
-                      headers={"content-type": "application/zip"}, timeout=30)
-    resp.raise_for_status()
-    assembly = resp.json()["id"]
-    plan = httpx.post(f"{url}/v1/assemblies/{assembly}/plans", timeout=30)
-    plan.raise_for_status()
-    return {"assembly_id": assembly, "plan_id": plan.json()["id"], "task": "place_cap"}
 
 
 def test_upload_and_read_over_real_http(live_url):
@@ -45,36 +35,77 @@ def test_upload_and_read_over_real_http(live_url):
         assert http.delete(resp.headers["location"]).status_code == 204
 
 
-CHECKS = [schemathesis.checks.not_a_server_error, schemathesis.checks.status_code_conformance,
-          schemathesis.checks.content_type_conformance, schemathesis.checks.response_schema_conformance,
-          schemathesis.checks.response_headers_conformance]
-EXAMPLES_PER_OPERATION = 10
+SEEDS = (1, 2, 3)
+EXAMPLES_PER_OPERATION = 200
+TOKEN = "schemathesis-token"
+# The upload body is a zip and the plan body a cell: a schema-valid one can still be refused for what it
+# holds (not a package, an unreachable cell), which is why 413/415/422 count as answers to valid data there.
+CONFIG = """
+[dictionaries.assembly]
+values = ["{assembly}"]
+[dictionaries.victim]
+values = ["{victim}"]
+[dictionaries.plan]
+values = ["{plan}"]
+[dictionaries.task]
+values = ["place_cap", "insert_peg"]
+
+[parameters]
+"path.assembly_id" = {{ dictionary = "assembly", probability = 0.5 }}
+"path.plan_id" = {{ dictionary = "plan", probability = 0.5 }}
+"path.task" = {{ dictionary = "task", probability = 0.5 }}
+
+[[operations]]
+include-name = "DELETE /v1/assemblies/{{assembly_id}}"
+parameters = {{ "path.assembly_id" = {{ dictionary = "victim", probability = 0.5 }} }}
+
+[[operations]]
+include-name = "POST /v1/assemblies"
+checks.positive_data_acceptance.expected-statuses = [200, 201, 401, 413, 415, 422]
+
+[[operations]]
+include-name = "POST /v1/assemblies/{{assembly_id}}/plans"
+checks.positive_data_acceptance.expected-statuses = [201, 401, 404, 422]
+"""
 
 
-def test_api_conforms_to_its_live_schema(live_url):
-    """Schemathesis against /openapi.json as served: no 5xx, every response matches the schema."""
-    # The lazy pytest integration of schemathesis breaks on pytest 9, so each operation gets its own
-    # bounded hypothesis run here.
-    schema = schemathesis.openapi.from_url(f"{live_url}/openapi.json")
-    operations = [result.ok() for result in schema.get_all_operations()]
-    assert {f"{op.method.upper()} {op.path}" for op in operations} >= {
-        "POST /v1/assemblies", "GET /v1/assemblies", "GET /v1/assemblies/{assembly_id}",
-        "DELETE /v1/assemblies/{assembly_id}", "GET /v1/assemblies/{assembly_id}/precedence-graph", "GET /healthz"}
-    known = _known_ids(live_url)
-    calls: list[str] = []
-    # DELETE last, so it cannot remove the known assembly before the other routes read it.
-    for op in sorted(operations, key=lambda o: o.method.lower() == "delete"):
-        @given(case=op.as_strategy(), use_known=st.booleans())
-        @settings(max_examples=EXAMPLES_PER_OPERATION, deadline=None, derandomize=True,
-                  suppress_health_check=list(HealthCheck), database=None)
-        def exercise(case, use_known: bool) -> None:
-            if use_known and case.path_parameters:
-                case.path_parameters.update({k: v for k, v in known.items() if k in case.path_parameters})
-            response = case.call_and_validate(checks=CHECKS, timeout=30)
-            calls.append(f"{op.method.upper()} {op.path} -> {response.status_code}")
+def _known_ids(http: httpx.Client) -> dict[str, str]:
+    """Rows for the id-taking routes to find (half of their cases use them), and one for DELETE to remove."""
+    ids = {}
+    for key in ("assembly", "victim"):
+        resp = http.post("/v1/assemblies", content=stack_package(name=f"schemathesis_{key}").zip(),
+                         headers={"content-type": "application/zip"})
+        resp.raise_for_status()
+        ids[key] = resp.json()["id"]
+    plan = http.post(f"/v1/assemblies/{ids['assembly']}/plans")
+    plan.raise_for_status()
+    return {**ids, "plan": plan.json()["id"]}
 
-        exercise()
-    assert "GET /v1/plans/{plan_id}/skills/{task} -> 200" in calls and "GET /v1/plans/{plan_id} -> 200" in calls
-    statuses = {c.rsplit(" ", 1)[-1] for c in calls}
-    assert "200" in statuses and "404" in statuses and "422" in statuses, sorted(set(calls))
-    assert len(calls) >= len(operations)
+
+def test_schemathesis_with_every_check_finds_nothing(tmp_path):
+    """The schemathesis CLI, every check, 200 examples per operation, three seeds, against `arbench serve`
+    on 127.0.0.1 with a fresh SQLite file and a token."""
+    with serve_process(tmp_path / "data", ARBENCH_API_TOKEN=TOKEN) as (url, proc):
+        with httpx.Client(base_url=url, timeout=60, headers={"authorization": f"Bearer {TOKEN}"}) as http:
+            ids = _known_ids(http)
+        config = tmp_path / "schemathesis.toml"
+        config.write_text(CONFIG.format(**ids))
+        runs = {seed: subprocess.Popen(  # the seeds run side by side: the server is what they share
+            [sys.executable, "-m", "schemathesis.cli", "--config-file", str(config), "run", f"{url}/openapi.json",
+             "--checks", "all", "--max-examples", str(EXAMPLES_PER_OPERATION), "--seed", str(seed),
+             "-H", f"Authorization: Bearer {TOKEN}", "--generation-database", "none", "--no-color",
+             "--request-timeout", "60"],
+            stdout=open(tmp_path / f"seed-{seed}.log", "w"), stderr=subprocess.STDOUT, cwd=tmp_path)
+            for seed in SEEDS}
+        try:
+            codes = {seed: run.wait(timeout=900) for seed, run in runs.items()}
+        finally:
+            for run in runs.values():
+                if run.poll() is None:
+                    run.kill()
+                    run.wait()
+        for seed, code in codes.items():
+            out = (tmp_path / f"seed-{seed}.log").read_text()
+            assert code == 0, f"seed {seed}:\n{out[-8000:]}"
+            assert f"Seed: {seed}" in out and "Test cases:" in out, out[-3000:]
+        assert proc.poll() is None

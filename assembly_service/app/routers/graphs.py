@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Depends, Header, Query, Response
+from fastapi import APIRouter, Depends, Query, Request, Response
 from sqlalchemy.orm import Session
 
 from assembly_service.app import planning_runs
@@ -35,20 +35,18 @@ def _render(graph: LiaisonGraph | PrecedenceGraph, fmt: GraphFormat) -> Response
 
 @router.get("/{assembly_id}/liaison-graph", response_model=LiaisonGraph, responses=_graph_responses(LiaisonGraph),
             summary="Parts as nodes; tasks, and contacts no task covers, as edges")
-def liaison(row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session),
+def liaison(request: Request, row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session),
             services: Services = Depends(get_services),
-            format: GraphFormat | None = Query(None, description="overrides the Accept header"),
-            accept: str | None = Header(None)) -> Response:
-    fmt = choose(format, accept)
+            format: GraphFormat | None = Query(None, description="overrides the Accept header")) -> Response:
+    fmt = choose(format, request.headers.get("accept"))
     return _render(planning_runs.liaison(services, session, row), fmt)
 
 
 @router.get("/{assembly_id}/precedence-graph", response_model=PrecedenceGraph,
             responses=_graph_responses(PrecedenceGraph),
             summary="Which tasks must come before which, by virtual disassembly; a cycle is a 422")
-def precedence(row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session),
+def precedence(request: Request, row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session),
                services: Services = Depends(get_services),
-               format: GraphFormat | None = Query(None, description="overrides the Accept header"),
-               accept: str | None = Header(None)) -> Response:
-    fmt = choose(format, accept)
+               format: GraphFormat | None = Query(None, description="overrides the Accept header")) -> Response:
+    fmt = choose(format, request.headers.get("accept"))
     return _render(planning_runs.precedence(services, session, row), fmt)
