@@ -41,6 +41,7 @@ SCHEMAS = {
 
 
 SPOOL_BYTES = 4 * 1024 * 1024  # a body larger than this goes to a temporary file, not memory
+WRITE_BYTES = 1024 * 1024
 
 
 async def read_body(request: Request, limit: int) -> BinaryIO:
@@ -49,16 +50,20 @@ async def read_body(request: Request, limit: int) -> BinaryIO:
     if declared is not None and declared.isdigit() and int(declared) > limit:
         raise E.too_large(f"the upload is {declared} bytes; at most {limit} are allowed (ARBENCH_MAX_UPLOAD_BYTES)")
     spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES)
+    pending: list[bytes] = []  # chunks go to the spool a megabyte at a time, in a worker thread
     try:
-        size = 0
+        size = buffered = 0
         async for chunk in request.stream():
             size += len(chunk)
             if size > limit:
                 raise E.too_large(f"the upload exceeds {limit} bytes (ARBENCH_MAX_UPLOAD_BYTES)")
-            if spool._rolled or size > SPOOL_BYTES:  # noqa: SLF001 (writes to disk go to a worker thread)
-                await run_in_threadpool(spool.write, chunk)
-            else:
-                spool.write(chunk)
+            pending.append(chunk)
+            buffered += len(chunk)
+            if buffered >= WRITE_BYTES:
+                await run_in_threadpool(spool.write, b"".join(pending))
+                pending, buffered = [], 0
+        if pending:
+            await run_in_threadpool(spool.write, b"".join(pending))
     except BaseException:
         spool.close()
         raise

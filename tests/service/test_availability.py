@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import json
 import struct
-import threading
+import subprocess
+import sys
 import time
 import zipfile
 
@@ -21,21 +22,21 @@ ZIP = {"content-type": "application/zip"}
 
 
 def many_entries_zip(n: int) -> bytes:
-    """A zip of `n` empty entries, written directly (zipfile takes minutes for a million)."""
-    local, central = bytearray(), bytearray()
+    """A zip of `n` empty entries, written directly (zipfile takes minutes for a million).
+
+    Only the central directory is there: opening a zip reads nothing else, and the entries' local
+    headers would just add bytes."""
+    central = bytearray()
     for i in range(n):
         name = f"{i:07d}".encode()
-        offset = len(local)
-        local += struct.pack("<4s5H3L2H", b"PK\x03\x04", 20, 0, 0, 0, 0, 0, 0, 0, len(name), 0) + name
         central += struct.pack("<4s6H3L5H2L", b"PK\x01\x02", 20, 20, 0, 0, 0, 0, 0, 0, 0, len(name), 0, 0, 0, 0,
-                               0, offset) + name
+                               0, 0) + name
     count = min(n, 0xFFFF)  # a count past 16 bits needs zip64; 0xFFFF says "see the zip64 record"
-    eocd64 = struct.pack("<4sQ2H2L4Q", b"PK\x06\x06", 44, 45, 45, 0, 0, n, n, len(central), len(local))
-    locator = struct.pack("<4sLQL", b"PK\x06\x07", 0, len(local) + len(central), 1)
-    eocd = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, count, count, min(len(central), 0xFFFFFFFF),
-                       len(local), 0)
+    eocd64 = struct.pack("<4sQ2H2L4Q", b"PK\x06\x06", 44, 45, 45, 0, 0, n, n, len(central), 0)
+    locator = struct.pack("<4sLQL", b"PK\x06\x07", 0, len(central), 1)
+    eocd = struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, count, count, min(len(central), 0xFFFFFFFF), 0, 0)
     tail = (eocd64 + locator if n >= 0xFFFF else b"") + eocd
-    return bytes(local + central + tail)
+    return bytes(central + tail)
 
 
 def test_the_entry_count_comes_from_the_end_record_before_the_directory_is_parsed(monkeypatch):
@@ -109,34 +110,40 @@ def server_data(proc) -> str:
         "ARBENCH_DATA_DIR"]
 
 
-def test_healthz_answers_while_a_bomb_is_refused(server):
-    """A zip of a million entries (47 MB) used to hold the event loop for 15 s before its 413."""
-    url, proc = server
-    bomb = many_entries_zip(1_000_000)
-    latencies: list[tuple[float, float]] = []
-    done = threading.Event()
+SEND = """
+import sys, time, httpx
+body = open(sys.argv[2], "rb").read()
+start = time.monotonic()
+resp = httpx.post(sys.argv[1] + "/v1/assemblies", content=body, headers={"content-type": "application/zip"}, timeout=120)
+print(start, time.monotonic(), resp.status_code, resp.json()["type"], flush=True)
+"""
 
-    def poll() -> None:
+
+def test_healthz_answers_while_a_bomb_is_refused(server, tmp_path):
+    """A zip of a million entries (54 MB) used to hold the event loop for 15 s or more before its 413."""
+    url, proc = server
+    bomb = tmp_path / "bomb.zip"
+    bomb.write_bytes(many_entries_zip(1_000_000))
+    rss_before = rss_bytes(proc.pid)
+    latencies: list[tuple[float, float]] = []
+    # The bomb goes from another process, so the client's own work does not slow the /healthz calls here.
+    sender = subprocess.Popen([sys.executable, "-c", SEND, url, str(bomb)], stdout=subprocess.PIPE, text=True)
+    try:
         with httpx.Client(base_url=url, timeout=30) as http:
-            while not done.is_set():
+            while sender.poll() is None:
                 start = time.monotonic()
                 assert http.get("/healthz").status_code == 200
                 latencies.append((start, time.monotonic() - start))
                 time.sleep(0.005)
-
-    poller = threading.Thread(target=poll)
-    rss_before = rss_bytes(proc.pid)
-    poller.start()
-    try:
-        sent = time.monotonic()
-        resp = httpx.post(f"{url}/v1/assemblies", content=bomb, headers=ZIP, timeout=60)
-        answered = time.monotonic()
+        out = sender.stdout.read().split()
     finally:
-        done.set()
-        poller.join(timeout=30)
-    assert resp.status_code == 413 and resp.json()["type"].endswith("/too-many-files"), resp.text
+        if sender.poll() is None:
+            sender.kill()
+        sender.wait()
+    sent, answered, status, kind = float(out[0]), float(out[1]), int(out[2]), out[3]
+    assert status == 413 and kind.endswith("/too-many-files")
     during = [lat for start, lat in latencies if sent <= start <= answered]
     assert during, "no /healthz request overlapped the bomb"
     assert max(during) < 0.2, f"/healthz took {max(during) * 1000:.0f} ms while the bomb was refused"
     grown = rss_bytes(proc.pid) - rss_before
-    assert grown < 32 * 1024 * 1024, f"the server's RSS grew by {grown / 1e6:.0f} MB for a {len(bomb) / 1e6:.0f} MB bomb"
+    assert grown < 32 * 1024 * 1024, f"the server's RSS grew by {grown / 1e6:.0f} MB for a {bomb.stat().st_size / 1e6:.0f} MB bomb"

@@ -81,13 +81,13 @@ def full_document() -> dict[str, Any]:
     hole["primitive"] = {"type": "cylinder", "center": [0.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0],
                          "normal": [0.0, 0.0, 1.0], "radius": 0.005, "radii": [0.005, 0.005], "half_angle": 0.1,
                          "area": 1e-4, "length": 0.01, "extent": 0.01, "hole": True}
-    next(t for t in doc["tasks"] if t["name"] == "insert_peg")["parameters"]["hole_chamfer"] = 0.0005
+    next(t for t in doc["tasks"] if t["name"] == "insert_peg")["parameters"].update(hole_chamfer=0.0005, travel=0.001)
     place_cap = next(t for t in doc["tasks"] if t["name"] == "place_cap")
     place_cap["parameters"]["lateral_clearance"] = 1e-4
     doc["tasks"].append({**copy.deepcopy(next(t for t in doc["tasks"] if t["name"] == "insert_peg")),
                          "name": "screw_peg", "type": "screw",
                          "parameters": {"type": "screw", "nominal_diameter": 0.01, "pitch": 0.0015,
-                                        "engagement_length": 0.001}})
+                                        "engagement_length": 0.001, "travel": 0.001}})
     return doc
 
 
