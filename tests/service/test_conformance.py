@@ -23,7 +23,7 @@ def test_405_lists_every_method_of_the_path(client, stack):
     assembly = upload(client, stack).json()
     concrete = {"{assembly_id}": assembly["id"], "{plan_id}": "p", "{task}": "t"}
     for path, methods in _routes(client).items():
-        url = re.sub(r"\{[a-z_]+\}", lambda m: concrete[m.group(0)], path)
+        url = re.sub(r"\{[a-z_]+\}", lambda m: concrete.get(m.group(0), "unknown"), path)
         wrong = next(m for m in ("PUT", "PATCH", "POST", "DELETE") if m not in methods)
         resp = client.request(wrong, url)
         assert resp.status_code == 405, (wrong, url, resp.text)

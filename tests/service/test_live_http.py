@@ -40,6 +40,7 @@ EXAMPLES_PER_OPERATION = 200
 TOKEN = "schemathesis-token"
 # The upload body is a zip and the plan body a cell: a schema-valid one can still be refused for what it
 # holds (not a package, an unreachable cell), which is why 413/415/422 count as answers to valid data there.
+# Executions are started for unknown plans only: a real one runs a whole simulation per case.
 CONFIG = """
 [dictionaries.assembly]
 values = ["{assembly}"]
@@ -47,6 +48,8 @@ values = ["{assembly}"]
 values = ["{victim}"]
 [dictionaries.plan]
 values = ["{plan}"]
+[dictionaries.unknown]
+values = ["00000000-0000-0000-0000-000000000000"]
 [dictionaries.task]
 values = ["place_cap", "insert_peg"]
 
@@ -58,6 +61,10 @@ values = ["place_cap", "insert_peg"]
 [[operations]]
 include-name = "DELETE /v1/assemblies/{{assembly_id}}"
 parameters = {{ "path.assembly_id" = {{ dictionary = "victim", probability = 0.5 }} }}
+
+[[operations]]
+include-name = "POST /v1/plans/{{plan_id}}/executions"
+parameters = {{ "path.plan_id" = {{ dictionary = "unknown", probability = 1.0 }} }}
 
 [[operations]]
 include-name = "POST /v1/assemblies"
