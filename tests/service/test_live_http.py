@@ -89,6 +89,7 @@ def _known_ids(http: httpx.Client) -> dict[str, str]:
     return {**ids, "plan": plan.json()["id"]}
 
 
+@pytest.mark.timeout(1500)  # about 3 min on two idle cores; a loaded machine needs more than the default 600 s
 def test_schemathesis_with_every_check_finds_nothing(tmp_path):
     """The schemathesis CLI, every check, 200 examples per operation, three seeds, against `arbench serve`
     on 127.0.0.1 with a fresh SQLite file and a token."""
@@ -105,7 +106,7 @@ def test_schemathesis_with_every_check_finds_nothing(tmp_path):
             stdout=open(tmp_path / f"seed-{seed}.log", "w"), stderr=subprocess.STDOUT, cwd=tmp_path)
             for seed in SEEDS}
         try:
-            codes = {seed: run.wait(timeout=900) for seed, run in runs.items()}
+            codes = {seed: run.wait(timeout=1400) for seed, run in runs.items()}
         finally:
             for run in runs.values():
                 if run.poll() is None:
