@@ -57,12 +57,12 @@ def _at_the_bore(cell, qp_backend: str, compiled_contact: bool | None = None):
     task = cell.insert_for(PART)
     tab = TABLE_II[PART]
     chain = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame)
-                      + insert_specs(task.task_frame, task.hole_frame, task.depth, tab["insertion_force"],
+                      + insert_specs(task.task_frame, task.hole_frame, task.seat_depth, tab["insertion_force"],
                                      tab["dither_amplitude"])[:2])
     if not chain[-1].ok:
         raise RuntimeError(f"benchmark set-up failed at {chain[-1].skill}: {chain[-1].event}")
     cs.runner.qp_backend = qp_backend
-    spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.depth,
+    spec = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.seat_depth,
                              hole_frame=task.hole_frame)
     return cs, spec
 

@@ -15,6 +15,7 @@ SUITES = {
     "fuzzy": "fuzzy.bench",
     "planner": "assembly_service.bench",
     "control": "skills.bench",
+    "fidelity": "skills.fidelity",
     "campaign": "assembly_service.campaigns.bench",
 }
 

@@ -47,7 +47,9 @@ def task_machine(choice: SkillChoice, app: ApplicationParameters, process: Proce
             raise PlanningError(f"task '{task}': grasp_and_insert needs process parameters")
         values |= {"insertion_force": process.insertion_force, "dither_amplitude": process.dither_amplitude,
                    "dither_frequency": rules.dither_frequency, "insertion_length": app.travel or app.insertion_length,
-                   "seat_force": SEAT_FRACTION * abs(process.insertion_force)}
+                   "seat_force": SEAT_FRACTION * abs(process.insertion_force),
+                   # where the task frame sits below the hole frame when seated (the CAD assembled pose)
+                   "seat_depth": -float(app.assembled_pose.xyz[2])}
     elif choice.skill == "grasp_and_insert_position":
         values |= {"assembled_offset": _pose(app.assembled_pose), "insertion_speed": rules.position_insertion_speed}
     elif choice.skill == "grasp_and_screw":

@@ -19,6 +19,7 @@ class Belief:
         self.part_pose: dict[str, np.ndarray] = {p.name: p.pose.matrix() for p in world.parts}  # world frame
         self.held: str | None = None
         self.grasp_frame: str | None = None  # the grasp frame the robot closed on
+        self.T_tcp_held: np.ndarray | None = None  # TCP → held part frame, as the robot believes it closed
 
     def grasp_offset(self, part: str, grasp_frame: str | None = None) -> np.ndarray:
         """TCP → part frame of a nominal grasp at `grasp_frame` (the part's first grasp frame if None)."""
@@ -44,14 +45,24 @@ class Belief:
                     best = (d, part.name, f.name)
         return None if best is None else best[1:]
 
-    def grasped(self, part: str, grasp_frame: str | None) -> None:
+    def grasped(self, part: str, grasp_frame: str | None, T_world_tcp: np.ndarray | None = None) -> None:
+        """Closed on `part`: held where the robot believed the part was, relative to its TCP at closing (its
+        encoders), or at the nominal grasp if no TCP pose is given."""
         self.held, self.grasp_frame = part, grasp_frame
+        self.T_tcp_held = (self.grasp_offset(part, grasp_frame) if T_world_tcp is None
+                           else np.linalg.inv(T_world_tcp) @ self.part_pose[part])
+
+    def held_offset(self) -> np.ndarray:
+        """TCP → the held part's frame."""
+        if self.held is None or self.T_tcp_held is None:
+            raise SkillError("nothing is held")
+        return self.T_tcp_held
 
     def released(self, T_world_tcp: np.ndarray) -> None:
         """The held part stays where the robot believes its hand held it."""
         if self.held is not None:
-            self.part_pose[self.held] = T_world_tcp @ self.grasp_offset(self.held, self.grasp_frame)
-        self.held = self.grasp_frame = None
+            self.part_pose[self.held] = T_world_tcp @ self.held_offset()
+        self.held = self.grasp_frame = self.T_tcp_held = None
 
     def locate(self, part: str, T_world_part: np.ndarray) -> None:
         """A sensor's estimate of a part's pose replaces the belief."""

@@ -13,8 +13,9 @@ MOVE_SPEED = 0.15          # m/s per Cartesian axis
 MOVE_ANGULAR_SPEED = 0.6   # rad/s per axis
 MOVE_GAIN = 3.0            # 1/s
 # K_f m/(N s) x3 and K_τ rad/(N m s) x3 (paper 7 used 0.01 / 0.1 at 125 Hz). At 1 kHz the damping loop
-# gain K·k_contact·dt must stay well below 1 for every contact, so these suit contact stiffness ~1e5 N/m.
-FORCE_GAINS = [0.001, 0.001, 0.001, 0.02, 0.02, 0.02]
+# gain K·k_contact·dt must stay below 1 for every contact (the runner checks it at skill start): K_f here
+# gives 0.5 with the cell's contact stiffness of 1e6 N/m.
+FORCE_GAINS = [0.0005, 0.0005, 0.0005, 0.02, 0.02, 0.02]
 
 
 def offset_z(dz: float) -> Pose:
@@ -110,37 +111,71 @@ def guarded_cartesian(frame: str = "tcp", speed: float = 0.02, force_threshold: 
     )
 
 
+SEAT_TOLERANCE = 5e-5      # m: seated within this of the CAD seat depth
+SEAT_FORCE_BAND = 0.1      # the axial force within 10 % of its set-point ...
+SEAT_HOLD = 0.2            # ... for this long, s (paper 4: v → 0 and F_z settles at the set-point)
+TIP_ANGLE = math.radians(1.0)  # the part's axis this far from the hole's: tipped
+JAM_TIME = 0.5             # s of no axial progress (along the hole's axis) ...
+JAM_PROGRESS = 2.5e-4      # ... less than this, m ...
+JAM_FORCE = 5.0            # ... under a lateral force above this, N, ...
+JAM_TORQUE = 0.5           # ... or a lateral torque above this, N m: jammed
+
+
 def cylinder_insert(frame: str, insertion_force: float, dither_amplitude: float, depth: float,
-                    hole_frame: str | None = None, dither_frequency: float = 2.0, gains: list[float] | None = None, depth_tolerance: float = 0.002,
+                    hole_frame: str | None = None, dither_frequency: float = 2.0, gains: list[float] | None = None,
+                    seat_tolerance: float = SEAT_TOLERANCE, seat_force_band: float = SEAT_FORCE_BAND,
+                    seat_hold: float = SEAT_HOLD, tip_angle: float = TIP_ANGLE, jam_time: float = JAM_TIME,
+                    jam_progress: float = JAM_PROGRESS, jam_force: float = JAM_FORCE, jam_torque: float = JAM_TORQUE,
                     stall_time: float = 1.5, stall_progress: float = 5e-4, safety_force: float = 150.0,
-                    safety_torque: float = 15.0, timeout: float = 20.0, name: str | None = None,
-                    rotational_stiffness: float = 0.0) -> AtomicSkillSpec:
+                    safety_torque: float = 15.0, timeout: float = 30.0, name: str | None = None,
+                    rotational_stiffness: float | str = "grasp") -> AtomicSkillSpec:
     """Force setpoint `insertion_force` along the task frame's z (paper sign: negative = pushing in),
-    zero force and torque on the other axes, dither about x and y; success at `depth` below the mouth
-    of `hole_frame` (z out of the hole), or, without one, `depth` advanced from the start.
-    `rotational_stiffness` (N m/rad) pulls the orientation back to the start's: a tilted peg then
-    drags on the wall instead of aligning freely (0, the default, is the pure damping law)."""
-    depth_monitor = {"event": "inserted", "outcome": "success", "type": "depth_reached", "frame": frame,
-                     "threshold": "$success_depth"}
-    if hole_frame is not None:
-        depth_monitor["goal"] = {"frame": hole_frame}
+    zero force and torque on the other axes, dither about x and y.
+
+    `depth` is where the task frame sits at the seat: below the mouth of `hole_frame` (z out of the hole),
+    or, without one, advanced from the start. `inserted` means seated: within `seat_tolerance` of that depth
+    with the axial force within `seat_force_band` of the set-point for `seat_hold` s. `tipped`: the part's
+    axis more than `tip_angle` from the hole's. `jammed`: less than `jam_progress` along the hole's axis in
+    `jam_time` under a lateral force or torque, short of the seat.
+    `rotational_stiffness` (N m/rad) pulls the orientation back to the start's, so a tilted peg drags on the
+    wall; "grasp" (the default) takes the grasp's own stiffness from the runner's gripper model, 0 is the
+    pure damping law (the part turns freely)."""
+    hole = None if hole_frame is None else {"frame": hole_frame}
+    seated = {"event": "inserted", "outcome": "success", "type": "seated", "frame": frame, "goal": hole,
+              "depth": "$seat_depth", "tolerance": "$seat_tolerance", "threshold": "$seat_force_band",
+              "setpoint": "$insertion_force", "hold": "$seat_hold"}
+    monitors = [seated]
+    if hole is not None:
+        monitors += [
+            {"event": "tipped", "outcome": "failure", "type": "tipped", "frame": frame, "goal": hole,
+             "angle_tolerance": "$tip_angle"},
+            {"event": "jammed", "outcome": "failure", "type": "jammed", "frame": frame, "goal": hole,
+             "threshold": "$jam_progress", "duration": "$jam_time", "depth": "$seat_depth",
+             "tolerance": "$seat_tolerance", "force_threshold": "$jam_force", "torque_threshold": "$jam_torque"}]
+    params = {"insertion_force": insertion_force, "dither_amplitude": dither_amplitude,
+              "dither_frequency": dither_frequency, "gains": list(gains or FORCE_GAINS),
+              "seat_depth": depth, "seat_tolerance": seat_tolerance, "seat_force_band": seat_force_band,
+              "seat_hold": seat_hold, "tip_angle": tip_angle, "jam_time": jam_time, "jam_progress": jam_progress,
+              "jam_force": jam_force,
+              "jam_torque": jam_torque,
+              "stall_time": stall_time, "stall_progress": stall_progress, "safety_force": safety_force,
+              "safety_torque": safety_torque, "timeout": timeout}
+    admittance = {"gains": "$gains", "setpoint": [0.0, 0.0, "$insertion_force", 0.0, 0.0, 0.0],
+                  "dither": {"amplitude": "$dither_amplitude", "frequency": "$dither_frequency"},
+                  "rotational_stiffness": rotational_stiffness}
+    if not isinstance(rotational_stiffness, str):
+        params["rotational_stiffness"] = rotational_stiffness
+        admittance["rotational_stiffness"] = "$rotational_stiffness"
     return AtomicSkillSpec(
         name=name or "cylinder_insert", skill="cylinder_insert", inputs=["wrench", "time", "joint_position"],
-        parameters={"insertion_force": insertion_force, "dither_amplitude": dither_amplitude,
-                    "dither_frequency": dither_frequency, "gains": list(gains or FORCE_GAINS),
-                    "success_depth": depth - depth_tolerance, "stall_time": stall_time,
-                    "stall_progress": stall_progress, "safety_force": safety_force, "safety_torque": safety_torque,
-                    "timeout": timeout, "rotational_stiffness": rotational_stiffness},
+        parameters=params,
         constraints=[{"name": "admittance", "kind": "velocity_equality", "output": {"type": "task_twist", "frame": frame},
-                      "admittance": {"gains": "$gains", "setpoint": [0.0, 0.0, "$insertion_force", 0.0, 0.0, 0.0],
-                                     "dither": {"amplitude": "$dither_amplitude", "frequency": "$dither_frequency"},
-                                     "rotational_stiffness": "$rotational_stiffness"}}],
-        monitors=[
-            depth_monitor,
+                      "admittance": admittance}],
+        monitors=monitors + [
             {"event": "safety_wrench", "outcome": "failure", "type": "wrench_above", "frame": frame,
              "threshold": "$safety_force", "torque_threshold": "$safety_torque"},
-            {"event": "stalled", "outcome": "failure", "type": "stalled", "frame": frame, "threshold": "$stall_progress",
-             "duration": "$stall_time", "depth": "$success_depth"},
+            {"event": "stalled", "outcome": "failure", "type": "stalled", "frame": frame, "goal": hole,
+             "threshold": "$stall_progress", "duration": "$stall_time", "depth": "$seat_depth"},
             {"event": "timeout", "outcome": "failure", "type": "timeout", "duration": "$timeout"},
         ],
         outputs=["t", "q", "wrench", "twist", "wrench_setpoint", "depth"], max_duration=timeout + 1.0,

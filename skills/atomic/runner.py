@@ -20,9 +20,11 @@ from skills.control import (Clik, Constraint, FrameAxis, FrameOrientation, Frame
                             MovedFrame, Task, WorldTwist)
 from skills.robot import urdf as U
 from skills.robot.model import RobotModel
+from skills.sim.grasp import GraspModel
 from skills.sim.simulator import Simulator
 from skills.world import WorldModel
 
+GAIN_BOUND_TARGET = 0.5  # K·k·dt after a rescale (the loop is stable below 1, well damped at 0.5)
 ROBOT_FRAMES = {U.TCP_FRAME: "tcp", U.FLANGE_FRAME: "flange", U.FT_SENSOR_FRAME: "ft_sensor"}
 LOG_COLUMNS = (["t"] + [f"q{i}" for i in range(1, 8)] + ["fx", "fy", "fz", "tx", "ty", "tz"]
                + ["vx", "vy", "vz", "wx", "wy", "wz"] + ["fx_des", "fy_des", "fz_des", "tx_des", "ty_des", "tz_des"]
@@ -38,6 +40,7 @@ class SkillResult:
     steps: int
     log: np.ndarray = field(repr=False)   # rows of LOG_COLUMNS (time relative to the skill start)
     fell_back: int = 0                    # steps where hard constraints had to be softened
+    adjustments: list[dict] = field(default_factory=list)  # changes made at start (gains rescaled), for the trace
 
     @property
     def ok(self) -> bool:
@@ -85,6 +88,7 @@ class _Ctx:
         self.w_task = np.zeros(6)
         self.v_task = np.zeros(6)
         self.f2 = self.t2 = self.tz = 0.0  # |f|², |τ|², τ_z of w_task
+        self.fz = self.fxy2 = self.txy2 = 0.0  # f_z, f_x² + f_y², τ_x² + τ_y² of w_task
 
 
 class SkillRunner:
@@ -94,9 +98,13 @@ class SkillRunner:
     0.1 mm); the kinematics the simulator computed at the new q are reused, not recomputed."""
 
     def __init__(self, sim: Simulator, robot: RobotModel, solver: Literal["qp", "nullspace"] = "qp",
-                 qp_backend: str = "daqp", *, world: WorldModel) -> None:
+                 qp_backend: str = "daqp", *, world: WorldModel, contact_stiffness: float | None = None,
+                 grasp: GraspModel | None = None, gain_policy: Literal["rescale", "refuse"] = "rescale") -> None:
         """`world` is the robot's belief (CAD poses, the cell); the simulator holds the truth, and the runner
-        reads it only through sensors: encoders (`sim.q`), the F/T sensor (`sim.ft`), the gripper and the camera."""
+        reads it only through sensors: encoders (`sim.q`), the F/T sensor (`sim.ft`), the gripper and the camera.
+        `contact_stiffness` (N/m, the configured one) and the step bound the admittance gains at skill start
+        (K·k·dt < 1): `gain_policy` rescales them (recorded in `SkillResult.adjustments`) or refuses the skill.
+        `grasp` is the gripper's model: its rotational stiffness is the default insertion compliance."""
         self.sim = sim
         if robot.model != sim.robot.model:
             raise SkillError("the controller and the simulator must use the same robot model")
@@ -105,6 +113,9 @@ class SkillRunner:
         self.qp_backend = qp_backend
         self.belief = Belief(world)
         self.T_bw = np.linalg.inv(world.robot_base.matrix())
+        self.contact_stiffness = contact_stiffness
+        self.grasp = grasp or GraspModel()
+        self.gain_policy = gain_policy
 
     @property
     def world(self) -> WorldModel:
@@ -147,11 +158,12 @@ class SkillRunner:
         part, frame = found
         if intended is not None and intended in {f.name for f in self.world.part(part).frames}:
             frame = intended
-        self.belief.grasped(part, frame)
+        self.belief.grasped(part, frame, T)
 
     # -- frame resolution ------------------------------------------------------------------------
     def _held_offset(self, name: str) -> np.ndarray | None:
-        """TCP → frame of the held part, nominal (assuming the grasp frame sits exactly on the TCP)."""
+        """TCP → frame of the held part, as the robot believes it grasped (where it believed the part was,
+        relative to where its encoders put the TCP when the gripper closed)."""
         held = self.belief.held
         if held is None:
             return None
@@ -160,7 +172,7 @@ class SkillRunner:
         if name != held and name not in frames:
             return None
         T_part_frame = np.eye(4) if name == held else frames[name].pose.matrix()
-        return self.belief.grasp_offset(held, self.belief.grasp_frame) @ T_part_frame
+        return self.belief.held_offset() @ T_part_frame
 
     def moved_frame(self, name: str) -> MovedFrame:
         if name in ROBOT_FRAMES:
@@ -201,6 +213,7 @@ class CompiledSkill:
         # (constraint, gains, w_des, its dither's setpoints about x and y, amplitude, ω, feedforward,
         #  rotational pull-back or None)
         self.admittance: list[tuple] = []
+        self.adjustments: list[dict] = []  # what the runner changed at start (e.g. gains rescaled), for the trace
         self.w_des = np.zeros(6)
         self.task_frame: MovedFrame | None = None
         phases = spec.phases or []
@@ -265,14 +278,15 @@ class CompiledSkill:
             if o.type != "task_twist" or dim != 6:
                 raise SkillError(f"constraint '{c.name}': admittance needs a full task_twist output")
             a = c.admittance
-            gains = _vec(a.gains, 6, f"constraint '{c.name}'.admittance.gains")
+            gains = self._bounded_gains(_vec(a.gains, 6, f"constraint '{c.name}'.admittance.gains"), c.name)
             setpoint = _vec(a.setpoint, 6, f"constraint '{c.name}'.admittance.setpoint")
             amp = float(a.dither.amplitude) if a.dither else 0.0
             freq = float(a.dither.frequency) if a.dither else 0.0
             ff = None if a.feedforward is None else _vec(a.feedforward, 6, f"constraint '{c.name}'.feedforward")
             ff = None if ff is not None and not ff.any() else ff
             # its own w_des: the constant setpoint written once, the dither entries per step
-            k_rot = float(a.rotational_stiffness)
+            k_rot = (self.runner.grasp.rotational_stiffness if a.rotational_stiffness == "grasp"
+                     else float(a.rotational_stiffness))
             # the rotational pull-back: (frame, R_startᵀ, K_τ·K_θ per axis), or None (the default)
             rot = (frame, self.start_poses[o.frame][:3, :3].T.copy(), gains[3:] * k_rot) if k_rot else None
             self.admittance.append((k, gains, setpoint.copy(), float(setpoint[3]), float(setpoint[4]), amp,
@@ -281,6 +295,27 @@ class CompiledSkill:
                 self.twist_output = out  # its Jacobian gives the logged task-frame twist
             self._bind_wrench(frame)
         return Task(k, out)
+
+    def _bounded_gains(self, gains: np.ndarray, name: str) -> np.ndarray:
+        """Check the damping loop's bound K_f·k·dt < 1 on the force axes (the configured contact stiffness
+        and step); rescale the force gains to GAIN_BOUND_TARGET, or refuse, naming the three values."""
+        k, dt = self.runner.contact_stiffness, float(self.sim.cfg.dt)
+        if k is None:
+            return gains
+        K = float(np.max(np.abs(gains[:3])))
+        bound = K * k * dt
+        if bound < 1.0:
+            return gains
+        if self.runner.gain_policy == "refuse":
+            raise SkillError(f"constraint '{name}': the admittance loop is unstable, K·k·dt = {bound:.3g} >= 1 "
+                             f"with force gain K = {K:.3g} m/(N s), contact stiffness k = {k:.3g} N/m, step dt = {dt:.3g} s")
+        scale = GAIN_BOUND_TARGET / bound
+        scaled = gains.copy()
+        scaled[:3] *= scale
+        self.adjustments.append({"kind": "gains_rescaled", "constraint": name, "bound": bound, "scale": scale,
+                                 "force_gain": K, "contact_stiffness": k, "dt": dt,
+                                 "gains_before": gains.tolist(), "gains_after": scaled.tolist()})
+        return scaled
 
     def _bind_wrench(self, frame: MovedFrame) -> None:
         """The constant map from the sensor reading (sensor axes/origin) to the task frame wrench."""
@@ -335,7 +370,8 @@ class CompiledSkill:
             px, py, pz = frame.p
             return px * zx + py * zy + pz * zz - s0
 
-        if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth"):
+        if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth", "stalled", "seated",
+                                             "tipped", "jammed"):
             G = self.runner.goal_matrix(m.goal, frame)  # a hole frame, z out of the hole
             gx, gy, gz = G[:3, 2].tolist()
             g0 = float(G[:3, 3] @ G[:3, 2])
@@ -374,6 +410,12 @@ class CompiledSkill:
                 a, old = progress()
                 return old is not None and ctx.t - t0 >= after and a < depth and a - old < thr
             return check
+        if m.type == "seated":
+            return self._seated(m, depth)
+        if m.type == "tipped":
+            return self._tipped(m, frame, G)
+        if m.type == "jammed":
+            return self._jammed(m, depth)
         if m.type == "torque_above_before_depth":
             expected = float(m.depth)
             return lambda: abs(ctx.tz) > thr and armed() and depth() < expected
@@ -385,6 +427,47 @@ class CompiledSkill:
                 return old is not None and ctx.t - t0 >= after and a - old >= thr
             return check
         raise SkillError(f"monitor '{m.event}': unknown type {m.type}")  # pragma: no cover - Literal-checked
+
+    def _seated(self, m: MonitorSpec, depth: Callable[[], float]) -> Callable[[], bool]:
+        """At the seat depth (within tolerance), the axial force in its band around the set-point, for `hold` s."""
+        ctx = self.ctx
+        seat, tol, hold = float(m.depth), float(m.tolerance), float(m.hold)
+        f_des = float(m.setpoint)
+        band = float(m.threshold) * abs(f_des)
+        since: list[float | None] = [None]
+
+        def check() -> bool:
+            if abs(depth() - seat) <= tol and abs(ctx.fz - f_des) <= band:
+                if since[0] is None:
+                    since[0] = ctx.t
+                return ctx.t - since[0] >= hold
+            since[0] = None
+            return False
+        return check
+
+    def _tipped(self, m: MonitorSpec, frame: MovedFrame, G: np.ndarray) -> Callable[[], bool]:
+        """The moved frame's z (the part's axis, pointing in) more than the tolerance from the hole's axis (−z_goal)."""
+        gx, gy, gz = (-G[:3, 2]).tolist()
+        cos_tip = math.cos(float(m.angle_tolerance))
+
+        def check() -> bool:
+            zx, zy, zz = frame.T[:3, 2].tolist()  # frame.T is rebound at every update
+            return zx * gx + zy * gy + zz * gz < cos_tip
+        return check
+
+    def _jammed(self, m: MonitorSpec, depth: Callable[[], float]) -> Callable[[], bool]:
+        """No progress along the hole's axis over `duration` s, short of the seat, under a lateral force or torque."""
+        ctx, t0, after = self.ctx, self.ctx.t, float(m.after)
+        progress = _progress(depth, max(1, int(round(float(m.duration) / self.sim.cfg.dt))))
+        short_of = float(m.depth) - float(m.tolerance or 0.0)
+        thr = float(m.threshold)
+        f2, t2 = float(m.force_threshold) ** 2, float(m.torque_threshold) ** 2
+
+        def check() -> bool:
+            a, old = progress()
+            return (old is not None and a < short_of and a - old < thr and (ctx.fxy2 > f2 or ctx.txy2 > t2)
+                    and ctx.t - t0 >= after)
+        return check
 
     # -- loop ------------------------------------------------------------------------------------
     def run(self, stop_on_event: bool = True, duration: float | None = None,
@@ -420,7 +503,8 @@ class CompiledSkill:
                 w_task = ctx.w_task = row[8:14]
                 np.dot(M_wrench, sim.ft, out=w_task)
                 fx, fy, fz, tx, ty, tz = w_task.tolist()  # monitors read these floats
-                ctx.f2, ctx.t2, ctx.tz = fx * fx + fy * fy + fz * fz, tx * tx + ty * ty + tz * tz, tz
+                fxy2, txy2 = fx * fx + fy * fy, tx * tx + ty * ty
+                ctx.f2, ctx.t2, ctx.tz, ctx.fz, ctx.fxy2, ctx.txy2 = fxy2 + fz * fz, txy2 + tz * tz, tz, fz, fxy2, txy2
             for k, gains, w_des, s3, s4, amp, omega, ff, rot in admittance:
                 if amp:  # dither: torque setpoints about task x and y, in quadrature (the rest is constant)
                     w_des[3] = s3 + amp * math.sin(omega * t)
@@ -474,6 +558,6 @@ class CompiledSkill:
         else:
             t_ev = ctx.t
         rows = n if (first is not None and stop_on_event) else n + 1  # a stopping step logs no command
-        result = SkillResult(spec.name, event, outcome, t_ev, n, log[:rows], fell_back)
+        result = SkillResult(spec.name, event, outcome, t_ev, n, log[:rows], fell_back, list(self.adjustments))
         self.runner._gripper_finished(spec, result)
         return result

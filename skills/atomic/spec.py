@@ -13,7 +13,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from skills.world import Pose
 
-SCHEMA_VERSION = "1.0"
+SCHEMA_VERSION = "1.1"  # 1.1: monitors seated, tipped, jammed (with tolerance, hold, torque_threshold); 1.0 loads as is
 ParamRef = Annotated[str, Field(pattern=r"^\$[A-Za-z_][A-Za-z0-9_]*$", description="a parameter, as $name")]
 Num = float | ParamRef
 Vec = Annotated[list[Num], Field(min_length=1, max_length=6)] | Num  # a scalar is broadcast
@@ -66,9 +66,10 @@ class AdmittanceSpec(_M):
     setpoint: Vec = Field(description="desired wrench on the held part in the task frame [f; τ], N and N m")
     feedforward: Vec | None = Field(default=None, description="twist added to ė_d, task axes (e.g. a screw's turn rate)")
     dither: DitherSpec | None = None
-    rotational_stiffness: Num = Field(default=0.0, description=(
+    rotational_stiffness: Num | Literal["grasp"] = Field(default=0.0, description=(
         "K_θ, N m/rad: ω_d gets −K_τ·K_θ·log(R_startᵀR), a pull back to the frame's orientation at the "
-        "skill's start (drag and wedging need it; 0: none)"))
+        "skill's start (drag and wedging need it; 0: none; \"grasp\": the stiffness of the runner's grasp "
+        "model, from the gripper's parameters)"))
 
 
 class ConstraintSpec(_M):
@@ -98,7 +99,12 @@ MonitorType = Literal[
     "wrench_above",    # |f| > threshold or |τ| > torque_threshold (safety)
     "travel_above",    # moved frame travelled further than threshold from its start
     "depth_reached",   # moved frame ≥ threshold below `goal` (along −z_goal), or advanced along its start z
-    "stalled",         # advanced less than `threshold` along z over the last `duration` s, before depth
+    "stalled",         # advanced less than `threshold` along z (the goal's, else the start's) over `duration` s, before depth
+    "seated",          # within `tolerance` of `depth` below `goal`, axial force within `threshold` (relative) of
+                       # `setpoint` for `hold` s
+    "tipped",          # the moved frame's z more than `angle_tolerance` from the hole's axis (−z of `goal`)
+    "jammed",          # advanced less than `threshold` along the hole's axis over `duration` s, before `depth`,
+                       # with lateral force above `force_threshold` or lateral torque above `torque_threshold`
     "torque_above",    # |τ_z| above threshold
     "torque_above_before_depth",  # |τ_z| above threshold while advanced < `depth` (cross-thread)
     "drop_detected",   # an axial advance of ≥ threshold within `duration` s (thread start found)
@@ -120,11 +126,15 @@ class MonitorSpec(_M):
     symmetric: bool = False
     duration: Num | None = None
     depth: Num | None = None
+    tolerance: Num | None = Field(default=None, description="seated: depth tolerance, m")
+    hold: Num | None = Field(default=None, description="seated: how long the force must stay in band, s")
+    setpoint: Num | None = Field(default=None, description="seated: the axial force set-point, N")
+    force_threshold: Num | None = Field(default=None, description="jammed: lateral force, N")
     after: Num = Field(0.0, description="armed only after this many seconds")
 
 
 class AtomicSkillSpec(_M):
-    schema_version: Literal["1.0"] = SCHEMA_VERSION
+    schema_version: Literal["1.0", "1.1"] = SCHEMA_VERSION
     name: str = Field(min_length=1)
     skill: Literal["move_cartesian", "move_cartesian_symmetric", "guarded_cartesian", "cylinder_insert",
                    "screw_insert", "open_gripper", "close_gripper"]

@@ -32,13 +32,13 @@ def record(seed: int = 7) -> tuple[list[str], np.ndarray, dict[str, float]]:
     cs = make_cell_sim(cell, SimConfig(seed=seed), sensor_noise=(0.3, 0.01))
     task = cell.insert_for(PART)
     tab = TABLE_II[PART]
-    pre, guarded, _ = insert_specs(task.task_frame, task.hole_frame, task.depth, tab["insertion_force"],
+    pre, guarded, _ = insert_specs(task.task_frame, task.hole_frame, task.seat_depth, tab["insertion_force"],
                                    tab["dither_amplitude"])
     chain = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame) + [pre])
     if not chain[-1].ok:
         raise RuntimeError(f"set-up failed at {chain[-1].skill}: {chain[-1].event}")
     g = cs.runner.run(guarded)
-    insert = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.depth,
+    insert = L.cylinder_insert(task.task_frame, tab["insertion_force"], tab["dither_amplitude"], depth=task.seat_depth,
                                hole_frame=task.hole_frame)
     # how long the insertion takes is what we measure; run it with a generous bound and cut SETTLE after
     ins = cs.runner.run(insert, stop_on_event=False, duration=20.0)

@@ -47,17 +47,18 @@ def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
     """The simulator holds the truth drawn from `belief` by `scenario` (none: the truth is the belief); the
     runner gets the belief only."""
     from skills.atomic.runner import SkillRunner
-    from skills.contact import ContactParams
     from skills.robot import load_robot
     from skills.scenario import Scenario, sample_truth
-    from skills.sim.cell import CELL_CONTACT_STIFFNESS
+    from skills.sim.cell import cell_contact_params, stiffest
     from skills.sim.simulator import SimConfig
     from skills.sim.truth import build_simulator
 
     scenario = scenario or Scenario()
     robot = load_robot()
     truth = sample_truth(belief, scenario)
+    params = contact_params or cell_contact_params()  # configured; the truth's may differ by the scenario
     sim = build_simulator(robot, truth, np.asarray(home_q, dtype=float), config=SimConfig(seed=scenario.seed),
-                          contact_params=contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS),
+                          contact_params=params,
                           pairs=[mate_pair(m) for m in belief.mates if m.kind != "seat"], sensor_noise=sensor_noise)
-    return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief))
+    return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief,
+                                                          contact_stiffness=stiffest(params)))

@@ -33,7 +33,23 @@ SHELF_HEIGHT = 0.25
 ROBOT_BASE_XYZ = (-0.45, 0.0, 0.0)
 # a tool-down configuration above the housing, clear of every limit
 HOME_Q = (0.0, 0.45, 0.0, -1.45, 0.0, math.pi - 1.9, 0.0)
-CELL_CONTACT_STIFFNESS = 1.0e5  # N/m: steel on aluminium through the gripper's and arm's compliance
+CELL_CONTACT_STIFFNESS = 1.0e5  # N/m: the default pair, through the gripper's and arm's compliance
+# N/m: the steel rotors on the aluminium housing: a seat then gives F/k = 0.03 mm under the paper's forces
+ROTOR_SEAT_STIFFNESS = 1.0e6
+
+
+def cell_contact_params(**overrides) -> "ContactParams":
+    """The cell's contact parameters: CELL_CONTACT_STIFFNESS, and steel on aluminium at ROTOR_SEAT_STIFFNESS."""
+    from skills.contact import ContactParams, MaterialPair
+
+    return ContactParams(**{"stiffness": CELL_CONTACT_STIFFNESS,
+                            "pairs": [MaterialPair(a="steel", b="aluminium", stiffness=ROTOR_SEAT_STIFFNESS)],
+                            **overrides})
+
+
+def stiffest(params: "ContactParams") -> float:
+    """The largest normal stiffness the parameters configure (what bounds the admittance gains)."""
+    return max([params.stiffness, *(p.stiffness for p in params.pairs if p.stiffness is not None)])
 
 # Table II of paper 4 (the fuzzy layer infers these; the tests use the published values)
 TABLE_II = {"small_rotor": {"insertion_force": -31.1, "dither_amplitude": 1.13},
@@ -55,6 +71,21 @@ class InsertTask:
     depth: float
     peg_chamfer: float
     hole_chamfer: float
+
+    @property
+    def seat_depth(self) -> float:
+        """The task frame's depth below the hole frame when seated: the bore's depth less the tip chamfer it sits
+        above (the CAD assembled pose, checked against the package's placements in tests/skills)."""
+        return self.depth - self.peg_chamfer
+
+    def seated_pose(self, world: WorldModel) -> np.ndarray:
+        """The part in the hole part's frame when seated: its task frame at the seat on the hole's axis, z into
+        the hole (the turn about the axis is the package's convention for task frames, x kept)."""
+        _, hole = world.frame_owner(self.hole_frame)
+        _, task = world.frame_owner(self.task_frame)
+        T_hole_task = np.diag([1.0, -1.0, -1.0, 1.0])
+        T_hole_task[2, 3] = -self.seat_depth
+        return hole.matrix() @ T_hole_task @ np.linalg.inv(task.matrix())
 
 
 @dataclass
@@ -133,7 +164,6 @@ def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tu
     (no scenario: the truth is the belief). `compiled_contact` is ContactModel's `compiled` (None: the C
     kernel when it is built; False: pure Python)."""
     from skills.atomic.runner import SkillRunner
-    from skills.contact import ContactParams
     from skills.robot import load_robot
     from skills.scenario import Scenario, sample_truth
     from skills.sim.truth import build_simulator
@@ -141,9 +171,11 @@ def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tu
     robot = load_robot()
     truth = sample_truth(cell.world, scenario or Scenario())
     sim = build_simulator(robot, truth, cell.home_q if q0 is None else q0, config=config, pairs=cell.pairs,
-                          contact_params=contact_params or ContactParams(stiffness=CELL_CONTACT_STIFFNESS),
+                          contact_params=contact_params or cell_contact_params(),
                           sensor_noise=sensor_noise, sensor_bias=sensor_bias, compiled_contact=compiled_contact)
-    return CellSim(cell, robot, sim.contact, sim, SkillRunner(sim, robot, solver=solver, world=cell.world))
+    k = stiffest(contact_params or cell_contact_params())  # the configured stiffness, not the truth's
+    return CellSim(cell, robot, sim.contact, sim, SkillRunner(sim, robot, solver=solver, world=cell.world,
+                                                              contact_stiffness=k))
 
 
 # --- a screw cell (the compressor has no screw task): a coarse cap screw and a threaded block ------

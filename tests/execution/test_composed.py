@@ -127,11 +127,12 @@ def test_set_parameter_action_names_a_real_parameter_of_a_real_state():
 def test_a_bound_state_builds_its_atomic_skill():
     m = composed.get("grasp_and_insert").bind({
         "grasp_frame": "g", "task_frame": "t", "fixed_frame": "h", "insertion_force": -31.0, "dither_amplitude": 1.1,
-        "insertion_length": 0.19, "seat_force": 30.0, **{k: {"xyz": [0, 0, 0.05], "wxyz": [1, 0, 0, 0]} for k in (
+        "insertion_length": 0.19, "seat_force": 30.0, "seat_depth": 0.189,
+        **{k: {"xyz": [0, 0, 0.05], "wxyz": [1, 0, 0, 0]} for k in (
             "pregrasp_offset", "grasp_offset", "postgrasp_offset", "retract_offset", "prehole_offset")}})
     assert m.unbound() == []
     spec = m.atomic("insert")
     assert spec.skill == "cylinder_insert" and spec.parameters["insertion_force"] == -31.0
-    assert spec.parameters["success_depth"] == pytest.approx(0.19 - 0.002)
+    assert spec.parameters["seat_depth"] == pytest.approx(0.189)  # seated: the task frame at the CAD seat
     assert m.atomic("pregrasp", {"speed": 0.01}).parameters["speed"] == 0.01  # a set_parameter override
     assert isinstance(ComposedSkillSpec.model_json_schema(), dict)

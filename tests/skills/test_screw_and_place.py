@@ -7,6 +7,7 @@ import pytest
 from skills.atomic import library as L
 from skills.atomic.sequence import grasp_specs, run_chain
 from skills.sim.cell import CAP, compressor_cell, make_cell_sim, screw_cell
+from skills.scenario import Scenario
 from skills.world import Pose
 
 
@@ -16,9 +17,10 @@ def _turn(angle: float) -> Pose:
 
 def _screw_run(tmp_path_factory, grasp_tilt: float):
     cell = screw_cell(tmp_path_factory.mktemp("screw"))
-    cs = make_cell_sim(cell)
+    # the bolt stands tilted on the shelf, which the robot does not know: it is grasped tilted
     tilt = Pose(xyz=[0, 0, 0], wxyz=[math.cos(grasp_tilt / 2), math.sin(grasp_tilt / 2), 0, 0])
-    chain = run_chain(cs.runner, grasp_specs(cell.world, "bolt_grasp", tilt) + [
+    cs = make_cell_sim(cell, scenario=Scenario(offsets={"bolt": tilt}))
+    chain = run_chain(cs.runner, grasp_specs(cell.world, "bolt_grasp") + [
         L.move_cartesian("block_hole", L.above(0.01), frame="bolt_tip", symmetric=True, name="prehole")])
     assert chain[-1].ok
     # the wrist turns less than a revolution: wind joint 7 back first (a hex head grasps at any angle)
