@@ -429,7 +429,8 @@ class CompiledSkill:
         raise SkillError(f"monitor '{m.event}': unknown type {m.type}")  # pragma: no cover - Literal-checked
 
     def _seated(self, m: MonitorSpec, depth: Callable[[], float]) -> Callable[[], bool]:
-        """At the seat depth (within tolerance), the axial force in its band around the set-point, for `hold` s."""
+        """At the seat depth (no more than `tolerance` short of it; deeper is the contact's and the arm's
+        compliance, the part cannot pass its seat), the axial force in its band around the set-point, for `hold` s."""
         ctx = self.ctx
         seat, tol, hold = float(m.depth), float(m.tolerance), float(m.hold)
         f_des = float(m.setpoint)
@@ -437,7 +438,7 @@ class CompiledSkill:
         since: list[float | None] = [None]
 
         def check() -> bool:
-            if abs(depth() - seat) <= tol and abs(ctx.fz - f_des) <= band:
+            if depth() >= seat - tol and abs(ctx.fz - f_des) <= band:
                 if since[0] is None:
                     since[0] = ctx.t
                 return ctx.t - since[0] >= hold

@@ -100,7 +100,7 @@ MonitorType = Literal[
     "travel_above",    # moved frame travelled further than threshold from its start
     "depth_reached",   # moved frame ≥ threshold below `goal` (along −z_goal), or advanced along its start z
     "stalled",         # advanced less than `threshold` along z (the goal's, else the start's) over `duration` s, before depth
-    "seated",          # within `tolerance` of `depth` below `goal`, axial force within `threshold` (relative) of
+    "seated",          # no more than `tolerance` short of `depth` below `goal`, axial force within `threshold` (relative) of
                        # `setpoint` for `hold` s
     "tipped",          # the moved frame's z more than `angle_tolerance` from the hole's axis (−z of `goal`)
     "jammed",          # advanced less than `threshold` along the hole's axis over `duration` s, before `depth`,
