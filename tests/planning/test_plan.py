@@ -54,7 +54,7 @@ def test_compressor_fuzzy_parameters_are_in_the_plan(compressor_plan):
         insert = machine.arguments("insert")
         assert insert["insertion_force"] == p.insertion_force
         assert insert["dither_amplitude"] == p.dither_amplitude
-        assert insert["depth"] == pytest.approx(0.192)
+        assert insert["depth"] == pytest.approx(0.191)  # the task frame's CAD seat: 192 mm less the 1 mm tip chamfer
 
 
 def test_compressor_machines_reference_frames_by_name(compressor_plan, compressor):
