@@ -14,7 +14,9 @@ Each figure comes from a run of the compressor cell (grasp, approach, insertion)
 - `presentation_3mm_event`: the big rotor presented 3 mm off, the nominal plan, the event it ends with;
 - `demo_drag_n` beside paper 4's ~10 N: the mean axial force during the nominal big-rotor insertion's travel,
   and `tilted_grasp_drag_n`, the same with the rotor standing 0.4° tilted on the shelf (grasped tilted).
-The time figures are simulated seconds. `oversize_depth_mm` is the contact helper's (not measured here yet).
+- `oversize_depth_mm`: the contact layer's `push_oversize_peg` (a big rotor 0.01 mm wider than its bore under
+  −33.5 N for 5 s) at the cell's stiffness for the rotor on the housing.
+The time figures are simulated seconds.
 """
 from __future__ import annotations
 
@@ -28,6 +30,7 @@ from skills.atomic.exceptions import SkillError
 from skills.atomic.spec import AtomicSkillSpec, FrameRef
 from skills.atomic.sequence import grasp_specs, insert_specs, run_chain
 from skills.contact import ContactParams, MaterialPair
+from skills.contact.oversize import push_oversize_peg
 from skills.scenario import Scenario
 from skills.sim.cell import (CELL_CONTACT_STIFFNESS, ROTOR_SEAT_STIFFNESS, TABLE_II, Cell, cell_contact_params,
                              compressor_cell, make_cell_sim)
@@ -220,11 +223,15 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     gains = unstable_gains(cell)
     log(f"fidelity:   refused: {gains['refuse'].get('message')}; rescaled: peak {gains['rescale'].get('peak_force_n')} N;"
         f" unchecked (baseline): peak {gains['unchecked'].get('peak_force_n')} N")
+    log("fidelity: a peg 0.01 mm oversize under -33.5 N for 5 s (the contact layer's push)")
+    oversize = push_oversize_peg(oversize=1e-5, force=-33.5, seconds=5.0, stiffness=ROTOR_SEAT_STIFFNESS)
+    log(f"fidelity:   {oversize.depth_mm:.3f} mm past the mouth")
     log("fidelity: the big rotor presented 3 mm off, nominal plan")
     pres = presentation_event(cell)
     log(f"fidelity:   {pres['skill']} -> {pres['event']}")
     worst = lambda key: round(max(s[key] for s in seats.values()), 4)  # noqa: E731
     return {
+        "oversize_depth_mm": round(oversize.depth_mm, 4),
         "seat_position_error_mm": worst("position_error_mm"),
         "seat_angle_error_deg": worst("angle_error_deg"),
         "seat_force_error_pct": worst("force_error_pct"),

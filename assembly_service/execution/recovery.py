@@ -17,8 +17,8 @@ from skills.executor import Failure, Recovery
 
 FORCE_FACTOR = 0.8    # insertion force times this on a retry (less force)
 DITHER_FACTOR = 1.5   # dither amplitude times this on a retry (more dither)
-PROCESS_ERRORS = {"insertion_stalled", "excess_force", "insertion_failed", "no_contact", "cross_threaded",
-                  "thread_not_found", "screw_failed"}
+PROCESS_ERRORS = {"insertion_stalled", "insertion_tipped", "insertion_jammed", "excess_force", "insertion_failed",
+                  "no_contact", "cross_threaded", "thread_not_found", "screw_failed"}
 RESTART_AT = "prehole"
 ALTERNATIVE = {"grasp_and_insert": "grasp_and_insert_position", "grasp_and_insert_position": "grasp_and_insert"}
 

@@ -215,7 +215,8 @@ class Executor:
             event, values = self._run_state(machine, state, overrides.get(name), attempt)
             if state.skill in ("cylinder_insert", "screw_insert") or (state.skill == "guarded_cartesian"
                                                                     and event == "contact"):
-                outcome.final_axial_force_n = values.get("force_z")
+                # a state that ends on its first step logs no row (e.g. the seat push when already seated)
+                outcome.final_axial_force_n = values.get("force_z", outcome.final_axial_force_n)
             self._event(event, **values)
             last = {"event": event, "state": name, **values}
             target, actions = self._transition(machine, state, event, {**machine.parameters, **values})

@@ -89,7 +89,8 @@ def test_a_hole_2_mm_off_in_the_truth_ends_in_an_error_state_and_the_recovery_se
     [outcome] = ex.run()
     events = ex.stream.snapshot("event")
     first, second = outcome.attempts
-    assert first["end_state"] in ("insertion_failed", "insertion_stalled", "excess_force", "no_contact")
+    assert first["end_state"] in ("insertion_failed", "insertion_stalled", "insertion_jammed", "insertion_tipped",
+                                  "excess_force", "no_contact")
     failed = next(r for r in events if r["event"] == "task_failed")
     assert failed["values"]["error_state"] == first["end_state"] and failed["values"]["reason"]
     recovery = next(r for r in events if r["event"] == "recovery")

@@ -82,6 +82,17 @@ def test_the_grasp_model_follows_from_the_gripper_parameters():
     assert g.slip_torque == pytest.approx(0.25 * 300.0 * 0.05 / 2)          # 2 pads · μF at span/4
 
 
+class OversizeStub:
+    def __init__(self, depth_mm, **kw):
+        self.depth_mm, self.kw = depth_mm, kw
+
+
+def test_an_oversize_peg_stops_within_a_millimetre_at_the_cell_stiffness():
+    """oversize_depth_mm: the contact layer's push at the stiffness the cell gives the rotor on the housing."""
+    run = F.push_oversize_peg(oversize=1e-5, force=-33.5, seconds=5.0, stiffness=F.ROTOR_SEAT_STIFFNESS)
+    assert run.depth_mm <= 1.0 and run.final_speed < 1e-4
+
+
 def test_the_bench_reports_every_documented_key(cell, seated, tips, monkeypatch):
     """`run` wires the measurements above into the documented keys (each measured for real in this module)."""
     gains = F.unstable_gains(cell, seconds=0.3)
@@ -92,7 +103,9 @@ def test_the_bench_reports_every_documented_key(cell, seated, tips, monkeypatch)
     monkeypatch.setattr(F, "unstable_gains", lambda cell: gains)
     monkeypatch.setattr(F, "presentation_event", lambda cell: {"skill": "cylinder_insert", "event": "jammed",
                                                                "outcome": "failure"})
+    monkeypatch.setattr(F, "push_oversize_peg", lambda **kw: OversizeStub(depth_mm=0.2, **kw))
     out = F.run(lambda line: None)
+    assert out["oversize_depth_mm"] == 0.2
     assert out["seat_position_error_mm"] == pytest.approx(seated["position_error_mm"], abs=1e-4)
     assert out["seat_angle_error_deg"] == pytest.approx(seated["angle_error_deg"], abs=1e-4)
     assert out["seat_force_error_pct"] == pytest.approx(seated["force_error_pct"], abs=1e-4)
