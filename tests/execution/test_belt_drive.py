@@ -15,8 +15,9 @@ def test_through_shaft_is_bound_to_its_travel_not_its_engagement(belt_drive_plan
     insert = entry.composed_skill.atomic("insert")
     # the insertion succeeds within its tolerance of the travel, never at the 30 mm engagement
     depth = next(m for m in insert.monitors if m.event == "inserted")
-    assert np.isclose(insert.parameters["success_depth"], 0.065 - 0.002)
-    assert insert.parameters["success_depth"] > prm.insertion_length + 0.02
+    # (seated: the task frame, the chamfer above the tip, at the travel below the mouth)
+    assert np.isclose(insert.parameters["seat_depth"], 0.065 - prm.peg_chamfer)
+    assert insert.parameters["seat_depth"] > prm.insertion_length + 0.02
     # the assembled pose has the shaft's tip face exactly the travel below the bearing's mouth
     assert np.isclose(-entry.application_parameters.assembled_pose.xyz[2] + prm.peg_chamfer, prm.travel)
     mate = next(m for m in world.mates if m.name == "insert_shaft")
