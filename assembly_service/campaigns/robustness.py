@@ -24,9 +24,11 @@ def robustness_spec(assembly: str, runs: int, perturbation: Perturbation, seed: 
 
 def capture_spec(assembly: str, runs_per_size: int, perturbation: Perturbation, seed: int,
                  sizes_mm: tuple[float, ...] = CAPTURE_SIZES_MM) -> CampaignSpec:
-    return CampaignSpec(name=f"capture-{assembly}", kind="plan", assembly=assembly, trials=runs_per_size,
+    # the repetition outermost: every size is run once before any is run twice, so a sweep stopped early still
+    # covers the whole range
+    return CampaignSpec(name=f"capture-{assembly}", kind="plan", assembly=assembly, trials=1,
                         seed=seed + 1, perturbation=perturbation, params={"assembly": assembly},
-                        grid={"presentation_mm": list(sizes_mm)})
+                        grid={"repeat": list(range(runs_per_size)), "presentation_mm": list(sizes_mm)})
 
 
 def figures(records: list[TrialRecord], perturbation: Perturbation) -> dict[str, Any]:

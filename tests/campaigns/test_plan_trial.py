@@ -36,7 +36,7 @@ def test_robustness_specs_and_figures(lid_record):
     spec = robustness_spec("compressor", 3, Perturbation(presentation_mm=1, mu_scale=0.3), seed=2)
     assert [t.params for t in spec.expand()] == [{"assembly": "compressor"}] * 3
     sweep = capture_spec("compressor", 2, Perturbation(presentation_mm=1), seed=2)
-    assert [t.params["presentation_mm"] for t in sweep.expand()] == [0, 0, 1, 1, 2, 2, 3, 3, 4, 4]
+    assert [t.params["presentation_mm"] for t in sweep.expand()] == [0, 1, 2, 3, 4] * 2
     failed = lid_record.model_copy(update={"success": False, "event": "insertion_failed"})
     doc = figures([lid_record, failed], Perturbation(presentation_mm=1, mu_scale=0.3))
     assert (doc["runs"], doc["successes"], doc["success_rate"]) == (2, 1, 0.5)
