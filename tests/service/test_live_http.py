@@ -40,7 +40,8 @@ EXAMPLES_PER_OPERATION = 200
 TOKEN = "schemathesis-token"
 # The upload body is a zip and the plan body a cell: a schema-valid one can still be refused for what it
 # holds (not a package, an unreachable cell), which is why 413/415/422 count as answers to valid data there.
-# Executions are started for unknown plans only: a real one runs a whole simulation per case.
+# Executions are started for unknown plans only: a real one runs a whole simulation per case; and one plan
+# request in ten is for the real assembly (each of those runs the planner with a generated cell).
 CONFIG = """
 [dictionaries.assembly]
 values = ["{assembly}"]
@@ -72,6 +73,7 @@ checks.positive_data_acceptance.expected-statuses = [200, 201, 401, 413, 415, 42
 
 [[operations]]
 include-name = "POST /v1/assemblies/{{assembly_id}}/plans"
+parameters = {{ "path.assembly_id" = {{ dictionary = "assembly", probability = 0.1 }} }}
 checks.positive_data_acceptance.expected-statuses = [201, 401, 404, 422]
 """
 
