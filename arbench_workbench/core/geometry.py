@@ -429,8 +429,9 @@ def _classify_axial(shape, face, subname, fit: AxialFit) -> Primitive:
     hole = _is_hole(shape, face, origin, axis)
     chamfers = adjacent_chamfers(shape, face, origin, axis, (lo, hi))
     lo_point, hi_point = origin + axis * lo, origin + axis * hi
-    beyond_lo = material_along(shape, lo_point, -axis)
-    beyond_hi = material_along(shape, hi_point, axis)
+    # a peg's tip chamfer is material on the axis beyond its end, but it is the tip, not more part
+    beyond_lo = max(0.0, material_along(shape, lo_point, -axis) - chamfers.get("lo", 0.0))
+    beyond_hi = max(0.0, material_along(shape, hi_point, axis) - chamfers.get("hi", 0.0))
     if abs(beyond_lo - beyond_hi) > POSITION_TOL:
         open_end, rule = ("lo" if beyond_lo < beyond_hi else "hi"), "material"
     elif ("lo" in chamfers) != ("hi" in chamfers):  # a through feature: its chamfered end is its entry

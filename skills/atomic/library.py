@@ -206,11 +206,16 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                  axial_force: float = -10.0, reverse_turns: float = 1.5, final_torque: float = 3.0,
                  cross_thread_torque: float = 0.5, depth_tolerance: float = 5e-4, gains: list[float] | None = None,
                  safety_force: float = 100.0, safety_torque: float = 10.0, timeout: float = 30.0,
+                 stroke_angle: float | None = None, find_start: bool = True,
                  name: str | None = None) -> AtomicSkillSpec:
     """Find the thread start by a reverse turn (the engagement drop of about a pitch), then turn in at
     `turn_rate` rad/s with the axial velocity following the pitch and a light axial force. Success at the
     engagement length below the mouth of `hole_frame` or at `final_torque`; cross-thread if |τ_z|
-    passes `cross_thread_torque` before that depth."""
+    passes `cross_thread_torque` before that depth.
+
+    A ratchet (a wrist that turns less than the screw must): with `stroke_angle` (rad) the reverse turn
+    ends with `search_stroke_done` and the turn-in with `stroke_done` after that angle (the machine
+    re-grasps and goes on); a later stroke passes `find_start=False` to turn in at once.""" 
     hole = {"frame": hole_frame}
     k = list(gains or FORCE_GAINS)
     k[5] = 0.0  # the turn about the screw axis is commanded, not complied
@@ -218,26 +223,33 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
     admit = lambda ff: {"gains": "$gains", "setpoint": [0.0, 0.0, "$axial_force", 0.0, 0.0, 0.0],  # noqa: E731
                         "feedforward": ff}
     twist = {"type": "task_twist", "frame": frame}
-    return AtomicSkillSpec(
-        name=name or "screw_insert", skill="screw_insert", inputs=["wrench", "time", "joint_position"],
-        parameters={"gains": k, "axial_force": axial_force, "reverse_rate": -turn_rate, "turn_rate": turn_rate,
-                    "advance": advance, "drop": 0.3 * pitch, "seated_force": 0.5 * abs(axial_force), "success_depth": engagement_length - depth_tolerance,
-                    "final_torque": final_torque, "cross_thread_torque": cross_thread_torque,
-                    "safety_force": safety_force, "safety_torque": safety_torque,
-                    "find_time": reverse_turns * 2 * math.pi / turn_rate, "timeout": timeout},
-        phases=[
+    turn_monitors = [] if stroke_angle is None else [
+        {"event": "stroke_done", "outcome": "success", "type": "timeout", "duration": "$stroke_time"}]
+    search_monitors = [] if stroke_angle is None else [
+        {"event": "search_stroke_done", "outcome": "success", "type": "timeout", "duration": "$stroke_time"}]
+    find_phases = [
             {"name": "find_thread_start",
              "constraints": [{"name": "reverse_turn", "kind": "velocity_equality", "output": twist,
                               "admittance": admit([0.0, 0.0, 0.0, 0.0, 0.0, "$reverse_rate"])}],
              "monitors": [{"event": "next", "outcome": "success", "type": "drop_detected", "frame": frame,
                            "threshold": "$drop", "duration": 0.5},
                           {"event": "thread_start_not_found", "outcome": "failure", "type": "timeout",
-                           "duration": "$find_time"}]},
+                           "duration": "$find_time"}, *search_monitors]},
             {"name": "seat_on_thread",  # let the drop finish before turning in (else the start is missed)
              "constraints": [{"name": "settle", "kind": "velocity_equality", "output": twist,
                               "admittance": admit([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])}],
              "monitors": [{"event": "next", "outcome": "success", "type": "force_above", "frame": frame,
                            "threshold": "$seated_force"}]},
+    ] if find_start else []
+    return AtomicSkillSpec(
+        name=name or "screw_insert", skill="screw_insert", inputs=["wrench", "time", "joint_position"],
+        parameters={"gains": k, "axial_force": axial_force, "reverse_rate": -turn_rate, "turn_rate": turn_rate,
+                    "advance": advance, "drop": 0.3 * pitch, "seated_force": 0.5 * abs(axial_force), "success_depth": engagement_length - depth_tolerance,
+                    "final_torque": final_torque, "cross_thread_torque": cross_thread_torque,
+                    "safety_force": safety_force, "safety_torque": safety_torque,
+                    "find_time": reverse_turns * 2 * math.pi / turn_rate, "timeout": timeout,
+                    "stroke_time": (stroke_angle or 0.0) / turn_rate},
+        phases=[*find_phases,
             {"name": "turn_in",
              "constraints": [{"name": "turn", "kind": "velocity_equality", "output": twist,
                               "admittance": admit([0.0, 0.0, "$advance", 0.0, 0.0, "$turn_rate"])}],
@@ -247,7 +259,7 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                            "frame": frame, "goal": hole, "threshold": "$cross_thread_torque",
                            "depth": "$success_depth"},
                           {"event": "torque_reached", "outcome": "success", "type": "torque_above", "frame": frame,
-                           "threshold": "$final_torque"}]},
+                           "threshold": "$final_torque"}, *turn_monitors]},
         ],
         monitors=[{"event": "safety_wrench", "outcome": "failure", "type": "wrench_above", "frame": frame,
                    "threshold": "$safety_force", "torque_threshold": "$safety_torque"},

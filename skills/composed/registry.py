@@ -54,7 +54,7 @@ ATOMIC_SKILLS: dict[str, AtomicEntry] = {
     "cylinder_insert": AtomicEntry(L.cylinder_insert, ("inserted",), ("safety_wrench", "tipped", "jammed", "stalled",
                                                                       "timeout"),
                                    ("frame", "hole_frame")),
-    "screw_insert": AtomicEntry(L.screw_insert, ("engaged", "torque_reached"),
+    "screw_insert": AtomicEntry(L.screw_insert, ("engaged", "torque_reached", "stroke_done", "search_stroke_done"),
                                 ("cross_thread", "thread_start_not_found", "safety_wrench", "timeout"),
                                 ("frame", "hole_frame")),
     "open_gripper": AtomicEntry(L.open_gripper, ("gripper_opened",), ("timeout",), ("frame",),

@@ -32,16 +32,18 @@ class _M(BaseModel):
 
 
 class Guard(_M):
-    """`variable op value`; the variable is a value of the event (e.g. `t`, `attempt`) or a machine parameter."""
+    """`variable op value`; the variable is a value of the event (e.g. `t`, `attempt`, `visits`) or a machine
+    parameter; the value may be "$name", a machine parameter (e.g. a loop's `visits < $max_strokes`)."""
 
     variable: Name
     op: Literal["<", "<=", ">", ">=", "==", "!="]
     value: float | bool | str
 
     def holds(self, values: dict[str, Any]) -> bool:
-        if self.variable not in values:
+        ref = _REF.match(self.value) if isinstance(self.value, str) else None
+        if self.variable not in values or (ref and ref.group(1) not in values):
             return False
-        a, b = values[self.variable], self.value
+        a, b = values[self.variable], (values[ref.group(1)] if ref else self.value)
         return {"<": lambda: a < b, "<=": lambda: a <= b, ">": lambda: a > b, ">=": lambda: a >= b,
                 "==": lambda: a == b, "!=": lambda: a != b}[self.op]()
 
@@ -232,6 +234,9 @@ def structural_problems(spec: ComposedSkillSpec) -> list[str]:
                 for r in _refs(a.value) + _refs(a.tool):
                     if r not in spec.parameters:
                         out.append(f"state '{s.name}': action ${r} is not a parameter of the machine")
+            for r in _refs(t.guard.value if t.guard else None):
+                if r not in spec.parameters:
+                    out.append(f"state '{s.name}': guard value ${r} is not a parameter of the machine")
             if t.guard is not None and t.guard.variable not in spec.parameters and t.guard.variable not in EVENT_VALUES:
                 out.append(f"state '{s.name}': guard variable '{t.guard.variable}' is neither an event value "
                            f"({', '.join(EVENT_VALUES)}) nor a machine parameter")
@@ -268,4 +273,5 @@ def _successors(s: State) -> set[str]:
 
 
 # the values every event carries, which guards may test (besides the machine's parameters)
-EVENT_VALUES = ("t", "duration", "attempt", "depth", "force_z")
+# `visits`: how often the machine has entered this state in this attempt (1 on the first entry): a loop's counter
+EVENT_VALUES = ("t", "duration", "attempt", "visits", "depth", "force_z")

@@ -79,7 +79,8 @@ class ContactModel:
     def set_held(self, part: str | None) -> None:
         """The part that moves with the gripper (None: nothing held). Resets the friction state.
 
-        A part let go stays where it was last stepped, as an obstacle for the next one.
+        A part let go stays where it was last stepped, as an obstacle for the next one; a screw let go
+        and grasped again (a ratchet) keeps its thread state: it has not moved in its thread.
         """
         if part is not None and part not in self._poses:
             raise ContactError(f"set_held: no part named '{part}' in the world")
@@ -87,9 +88,14 @@ class ContactModel:
             self._bodies[self.held].set_pose(self._poses[self.held])
         self.held = part
         self._broadphase = None
-        self.reset()
+        self._reset_friction()
         if part is not None:
             self._held_pairs(part)  # the pair rows and the kernels' force law, now rather than in the first step
+
+    def _reset_friction(self) -> None:
+        self._anchors.clear()
+        for kernel, _, _ in self._kernels.values():
+            kernel.reset()
 
     def set_part_pose(self, part: str, T_world_part: np.ndarray) -> None:
         """Move a part that is not held (e.g. where the gripper released it)."""
@@ -102,15 +108,16 @@ class ContactModel:
         if part in self._bodies:
             self._bodies[part].set_pose(self._poses[part])
         self._broadphase = None
+        for pair in self.pairs:  # a part placed anew starts its thread afresh
+            if hasattr(pair, "reset") and part in (getattr(pair, "peg_part", None), getattr(pair, "hole_part", None)):
+                pair.reset()
 
     def part_pose(self, part: str) -> np.ndarray:
         return self._poses[part].copy()
 
     def reset(self) -> None:
-        """Forget the friction anchors (every contact starts unstretched)."""
-        self._anchors.clear()
-        for kernel, _, _ in self._kernels.values():
-            kernel.reset()
+        """Forget the friction anchors (every contact starts unstretched) and the pairs' state (thread turns)."""
+        self._reset_friction()
         for pair in self.pairs:
             if hasattr(pair, "reset"):
                 pair.reset()

@@ -208,11 +208,14 @@ class Executor:
         overrides: dict[str, dict[str, Any]] = {}
         name = start
         last: dict[str, Any] = {"event": None, "state": None}
+        visits: dict[str, int] = {}
         while name != machine.final and name not in machine.error_names:
             state = machine.state(name)
             self._state = outcome.state = name
-            self._event("state_entered", skill=state.skill, attempt=attempt)
+            visits[name] = visits.get(name, 0) + 1
+            self._event("state_entered", skill=state.skill, attempt=attempt, visits=visits[name])
             event, values = self._run_state(machine, state, overrides.get(name), attempt)
+            values["visits"] = visits[name]
             if state.skill in ("cylinder_insert", "screw_insert") or (state.skill == "guarded_cartesian"
                                                                     and event == "contact"):
                 # a state that ends on its first step logs no row (e.g. the seat push when already seated)

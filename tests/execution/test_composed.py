@@ -40,7 +40,7 @@ def test_the_registry_names_the_events_the_built_specs_raise():
     off = Pose(xyz=[0, 0, 0], wxyz=[1, 0, 0, 0])
     built = {"move_cartesian": L.move_cartesian("g", off), "move_cartesian_symmetric": L.move_cartesian_symmetric("g"),
              "guarded_cartesian": L.guarded_cartesian(), "cylinder_insert": L.cylinder_insert("f", -30, 1, 0.1, "h"),
-             "screw_insert": L.screw_insert("f", "h", 0.001, 0.01), "open_gripper": L.open_gripper(),
+             "screw_insert": L.screw_insert("f", "h", 0.001, 0.01, stroke_angle=2.0), "open_gripper": L.open_gripper(),
              "close_gripper": L.close_gripper()}
     for name, spec in built.items():
         monitors = list(spec.monitors) + [m for p in spec.phases or [] for m in p.monitors]

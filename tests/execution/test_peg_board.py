@@ -1,0 +1,81 @@
+"""The peg_board sample on its own cell: task frames at the peg tips, a peg seated, the screw ratcheted."""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from assembly_service.cli.plan import cell_request
+from assembly_service.execution.tasks import HOME_Q, execution_tasks
+from assembly_service.execution.world import world_model
+from assembly_service.planning import load_package_dir, make_plan, precedence_graph
+from assembly_service.planning.cell import CellConfig
+from assembly_service.planning.geometry import pose_matrix
+from skills.executor import Executor
+
+SAMPLE = Path(__file__).resolve().parents[2] / "cad_samples" / "peg_board"
+PACKAGE = SAMPLE / "package"
+
+
+@pytest.fixture(scope="module")
+def peg_board_planned():
+    pkg, meshes = load_package_dir(PACKAGE)
+    cell = CellConfig.model_validate(cell_request(PACKAGE, None)["cell"])
+    plan = make_plan(pkg, meshes, precedence_graph(pkg, meshes), cell=cell)
+    return pkg, plan, world_model(pkg, plan.cell, PACKAGE), execution_tasks(pkg, plan)
+
+
+def test_each_insert_task_frame_sits_on_the_peg_axis_at_the_top_of_its_tip_chamfer():
+    pkg, _ = load_package_dir(PACKAGE)
+    frames = {f.name: f for f in pkg.frames}
+    inserts = [t for t in pkg.tasks if t.type == "insert"]
+    assert len(inserts) == 4
+    for t in inserts:
+        T = pose_matrix(frames[t.task_frame].pose)  # in the peg's part frame
+        chamfer = t.parameters.peg_chamfer
+        assert T[:3, 3] == pytest.approx([0.0, 0.0, chamfer], abs=1e-9), t.name
+        placement = pose_matrix(pkg.part(t.moving_part).placement)
+        assert placement[:3, :3] @ T[:3, 2] == pytest.approx(list(t.assembly_direction), abs=1e-9), t.name
+
+
+def test_the_sample_cell_beside_the_package_is_the_one_planned_with():
+    assert cell_request(PACKAGE, None)["cell"]["name"] == "peg_board_cell"
+    assert cell_request(SAMPLE.parent / "compressor" / "package", None) == {}  # the planner's default cell
+
+
+def test_the_tightest_peg_seats_in_its_blind_hole(peg_board_planned):
+    pkg, plan, world, tasks = peg_board_planned
+    [task] = [t for t in tasks if t.task == "insert_peg_10"]
+    ex = Executor(world, [task], HOME_Q, seed=0)
+    [outcome] = ex.run()
+    assert outcome.status == "succeeded" and outcome.state == "done"
+    hole = pkg.task("insert_peg_10").parameters
+    peg_z = ex.sim.part_pose["peg_10"][2, 3] - ex.sim.part_pose["plate"][2, 3]
+    # seated: the peg's tip chamfer is at the hole bottom (CAD: 5 mm above the plate's underside)
+    assert peg_z == pytest.approx(0.005, abs=5e-4)
+    assert outcome.pose_error["position_m"] < 1e-3 and outcome.pose_error["angle_rad"] < 0.01
+    assert hole.clearance == pytest.approx(5e-5)
+
+
+def test_the_screw_machine_ratchets_inside_joint_7s_range_and_counts_its_strokes(peg_board_planned):
+    _, _, world, tasks = peg_board_planned
+    [task] = [t for t in tasks if t.task == "screw_m8_in"]
+    short = dataclasses.replace(task, machine=task.machine.bind({"max_strokes": 2}))
+    ex = Executor(world, [short], HOME_Q, seed=0)
+    [outcome] = ex.run()
+    events = ex.stream.snapshot("event")
+    strokes = [e for e in events if e["state"] in ("screw", "turn_on") and e["event"] == "stroke_done"]
+    regrips = [e for e in events if e["state"] == "regrip_close" and e["event"] == "gripper_closed"]
+    # the first stroke (after the thread search) and two more, then the counter ends the loop
+    assert outcome.state == "too_many_strokes" and len(strokes) == 3 and len(regrips) == 2
+    samples = [r for r in ex.stream.snapshot("sample") if r["state"] in ("screw", "turn_on", "turn_back")]
+    q7 = np.array([r["q"][6] for r in samples])
+    limit = ex.sim.robot.q_max[6]
+    assert np.all(np.abs(q7) < limit)  # every stroke turned inside the wrist's range
+    all_samples = ex.stream.snapshot("sample")
+    z = [[r for r in all_samples if r["t"] <= e["t"]][-1]["parts"]["screw_m8"]["xyz"][2] for e in strokes]
+    [thread] = [m for m in world.mates if m.kind == "thread"]
+    advance = task.machine.parameters["stroke_angle"] / (2 * np.pi) * thread.pitch  
+    assert np.diff(z) == pytest.approx([-advance, -advance], abs=0.25 * advance)  # each stroke went down the helix
