@@ -37,7 +37,7 @@ frames:
   - name: stand_screwdriver
     pose: {relative_to: tool_stand, xyz: [0.15, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - name: front_feeders
-    pose: {relative_to: world, xyz: [0.35, -0.30, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
+    pose: {relative_to: world, xyz: [0.30, -0.28, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - name: back_feeders
     pose: {relative_to: world, xyz: [0.35, 0.30, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
 presentations:
@@ -56,22 +56,22 @@ presentations:
     pose: {relative_to: front_feeders, xyz: [0.06, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: shaft_spacer
     frame: feeder_shaft_spacer
-    pose: {relative_to: front_feeders, xyz: [0.12, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.11, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: drive_pulley
     frame: feeder_drive_pulley
-    pose: {relative_to: front_feeders, xyz: [0.20, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.17, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: idler_spacer
     frame: feeder_idler_spacer
-    pose: {relative_to: front_feeders, xyz: [0.28, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.23, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: idler_pulley
     frame: feeder_idler_pulley
-    pose: {relative_to: front_feeders, xyz: [0.34, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.28, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: washer
     frame: feeder_washer
-    pose: {relative_to: front_feeders, xyz: [0.40, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.32, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: nut
     frame: feeder_nut
-    pose: {relative_to: front_feeders, xyz: [0.44, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.35, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   # behind: they move -y
   - part: motor
     frame: feeder_motor

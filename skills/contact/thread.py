@@ -115,6 +115,8 @@ class ScrewThread:
         T_hole = T_world_hole_part @ self.T_hole_part_frame
         Rwh, pwh = T_hole[:3, :3], T_hole[:3, 3]
         T = invert(T_hole) @ (T_world_screw_part @ self.T_screw_part_frame)
+        if math.hypot(T[0, 3], T[1, 3]) > self.d / 2:
+            return out  # the screw is not in the hole: its threads cannot touch (the bore's contacts say the rest)
         h = -T[2, 3]  # tip depth below the mouth
         x = self._update_turns(T[:3, :3])
         P = self.pitch

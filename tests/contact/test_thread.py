@@ -86,3 +86,19 @@ def test_cross_threaded_start_makes_the_torque_rise_early(screw_world):
     i_ok, i_x = np.argmax(depth_ok > at), np.argmax(depth_x > at)
     assert 0 < i_x and 0 < i_ok
     assert torque_x[i_x - 50: i_x + 50].mean() > 3 * torque_ok[i_ok - 50: i_ok + 50].mean()
+
+
+def test_a_screw_far_from_its_hole_touches_no_thread(screw_world):
+    """A held part that is the screw of a later task's pair (the belt_drive's pin, the nut on its feeder): no flank
+    force while it is nowhere near the hole."""
+    thread = ScrewThread("screw", "screw_tip", "block", "block_thread", **tb.M8)
+    model = ContactModel(screw_world, ContactParams(stiffness=2e5, damping=50.0), [thread])
+    model.set_held("screw")
+    T_hole = screw_world.part("block").pose.matrix() @ thread.T_hole_part_frame
+    far = T_hole.copy()
+    far[:3, 3] += T_hole[:3, :3] @ np.array([0.2, 0.0, -0.003])  # 3 mm "deep", 0.2 m to the side
+    T_far = far @ np.linalg.inv(thread.T_screw_part_frame)
+    assert not any("flank" in c.source for c, _ in model.raw_contacts(T_far))
+    near = T_hole.copy()
+    near[:3, 3] += T_hole[:3, :3] @ np.array([0.0, 0.0, -0.003])  # on the axis, 3 mm in: the threads carry it
+    assert any("flank" in c.source for c, _ in model.raw_contacts(near @ np.linalg.inv(thread.T_screw_part_frame)))

@@ -54,3 +54,22 @@ def test_the_belt_drive_cell_presents_every_loose_part(belt_drive_planned):
     loose = {p.name for p in pkg.parts if not p.fixed}
     assert {p.part for p in plan.cell.presentations} == loose
     assert plan.cell.fallback_presentation is None
+
+
+def test_the_pin_goes_through_its_panel_and_the_spacer_onto_the_pin(belt_drive_planned):
+    """Executed: a through-insertion seated at its travel (the idler pin, 45 mm through a 10 mm panel) and a hole
+    on the moving part (the spacer slides onto the pin), each at its CAD pose with the axial force at the seat."""
+    from assembly_service.execution.tasks import HOME_Q
+    from skills.executor import Executor
+
+    pkg, _, world, tasks = belt_drive_planned
+    run = [t for t in tasks if t.task in ("place_panel_right", "insert_idler_pin", "insert_idler_spacer")]
+    ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
+    panel, pin, spacer = ex.run()
+    assert [o.status for o in (panel, pin, spacer)] == ["succeeded"] * 3
+    for o in (pin, spacer):
+        assert o.pose_error["position_m"] < 5e-4 and o.pose_error["angle_rad"] < 0.01
+        assert abs(o.final_axial_force_n) > 0.9 * abs(o.setpoint_n)  # pushed onto its seat at the setpoint
+    # 35 mm further than the engagement: bound to the engagement, the pin would have stopped 35 mm out
+    prm = pkg.task("insert_idler_pin").parameters
+    assert prm.travel - prm.insertion_length > 0.03
