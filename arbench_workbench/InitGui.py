@@ -7,13 +7,14 @@ def _arbench_add_workbench():
     import FreeCADGui
 
     try:
-        from arbench_workbench.gui import observer
+        from arbench_workbench.gui import labels, observer
         from arbench_workbench.gui.workbench import ARBenchWorkbench
     except Exception as exc:  # a broken workbench must not stop FreeCAD from starting; say why instead
         FreeCAD.Console.PrintError("ARBench: the workbench failed to load: {}\n".format(exc))
         return
     FreeCADGui.addWorkbench(ARBenchWorkbench())
     observer.install()
+    labels.install()
 
 
 _arbench_add_workbench()

@@ -1,7 +1,8 @@
 """View providers: how ARBench objects are drawn in the 3D view and shown in the tree.
 
 - A frame (part, feature, grasp or task frame) is a triad at its global Placement: red x, green y,
-  blue z, each `AxisLength` mm long with a cone at its tip, and its label. A stale frame (it lost its
+  blue z, each `AxisLength` mm long with a cone at its tip, and its label (while it or its part is
+  selected or hovered, see labels.py). A stale frame (it lost its
   sub-element on a recompute) is drawn dashed and magenta, with "(stale)" after its label. A grasp frame
   also has a grey arrow coming in along its Approach direction.
 - A task is an arrow from its moving frame to its fixed frame, coloured by task kind.
@@ -55,11 +56,30 @@ def _late_attach(vobj, proxy) -> None:
     calls attach() for a proxy set at creation, and the view still lists the display modes it had then."""
     proxy.attach(vobj)
     if DISPLAY_MODE not in vobj.getEnumerationsOfProperty("DisplayMode"):
-        vobj.DisplayMode = [DISPLAY_MODE]
-    vobj.DisplayMode = DISPLAY_MODE
+        quietly(vobj, "DisplayMode", lambda: setattr(vobj, "DisplayMode", [DISPLAY_MODE]))
+    if vobj.DisplayMode != DISPLAY_MODE:
+        quietly(vobj, "DisplayMode", lambda: setattr(vobj, "DisplayMode", DISPLAY_MODE))
     if vobj.Visibility:  # showing again selects the (new) display mode's node
-        vobj.Visibility = False
-        vobj.Visibility = True
+        quietly(vobj, "Visibility", lambda: setattr(vobj, "Visibility", False))
+        quietly(vobj, "Visibility", lambda: setattr(vobj, "Visibility", True))
+
+
+def quietly(vobj, prop: str, write) -> None:
+    """Run `write` (a write of view property `prop`) without marking the document modified: drawing the
+    annotations of a document just opened changes nothing the user made. FreeCAD 0.20 marks the document
+    modified on any view property write, even of the same value, unless the property has NoModify."""
+    try:
+        had = "NoModify" in vobj.getPropertyStatus(prop)
+    except (AttributeError, ValueError):  # no property status API: write plainly
+        write()
+        return
+    if not had:
+        vobj.setPropertyStatus(prop, "NoModify")
+    try:
+        write()
+    finally:
+        if not had:
+            vobj.setPropertyStatus(prop, "-NoModify")
 
 
 def is_ours(proxy) -> bool:
@@ -84,7 +104,7 @@ class _ViewProviderBase:
     icon_name = "ARBench"
 
     def __init__(self, vobj):
-        vobj.Proxy = self
+        quietly(vobj, "Proxy", lambda: setattr(vobj, "Proxy", self))
         self.Object = vobj.Object
 
     def attach(self, vobj):
@@ -156,9 +176,9 @@ class ViewProviderFrame(_ViewProviderBase):
         from pivy import coin
 
         if "ShowLabel" not in vobj.PropertiesList:
-            vobj.addProperty("App::PropertyBool", "ShowLabel", "ARBench", "draw the frame's name beside it")
-            # part and task frames sit where the parts' feature frames are: their names would pile up there
-            vobj.ShowLabel = self.kind not in ("part_frame", "task_frame")
+            # off: the name shows only while the frame or its part is selected or under the pointer (labels.py)
+            vobj.addProperty("App::PropertyBool", "ShowLabel", "ARBench",
+                             "always draw the frame's name (else only while it or its part is selected or hovered)")
         self.transform = coin.SoTransform()
         self.scale = coin.SoScale()
         self.style = coin.SoDrawStyle()
@@ -254,8 +274,16 @@ class ViewProviderFrame(_ViewProviderBase):
         self.label_colour.rgb.setValue(LABEL_STALE if stale else LABEL_COLOUR)
         if hasattr(self, "approach_coords"):
             self.refresh_approach()
-        shown = bool(getattr(obj.ViewObject, "ShowLabel", True)) if obj.ViewObject is not None else True
-        self.label.string.setValue((obj.Label + (" (stale)" if stale else "")) if shown else "")
+        self.refresh_label()
+
+    def refresh_label(self):
+        if not hasattr(self, "label"):
+            return
+        from arbench_workbench.gui import labels
+
+        obj = self.Object
+        text = obj.Label + (" (stale)" if self.is_stale() else "")
+        self.label.string.setValue(text if labels.label_shown(obj) else "")
 
     def onChanged(self, vobj, prop):
         if prop == "ShowLabel":

@@ -244,6 +244,14 @@ def test_a_frame_that_loses_its_face_is_drawn_stale(gui):
     assert stale["hidden_label"] == "" and stale["shown_again"] == lost["label"]  # the ShowLabel view property
 
 
+def test_a_frame_label_shows_while_the_frame_or_its_part_is_highlighted(gui):
+    shown = steps(gui, "stale_frame_is_drawn_differently")["labels_on"]
+    name = steps(gui, "stale_frame_is_drawn_differently")["stale"]["label"]
+    assert shown["frame_selected"] == name and shown["part_selected"] == name, shown
+    assert shown.get("part_preselected", name) == name, shown  # hover (where FreeCAD can preselect from Python)
+    assert shown["other_part_selected"] == "" and shown["nothing_highlighted"] == "", shown
+
+
 def test_view_providers_come_back_when_the_document_is_reopened(gui):
     reopened = steps(gui, "save_and_reopen")
     assert reopened, "no ARBench objects after reopening"
@@ -264,6 +272,7 @@ def test_a_model_annotated_headless_is_drawn_when_opened(showcase):
     assert showcase["errors"] == {}, showcase["errors"]
     opened = steps(showcase, "open_model")
     assert opened["hidden"] == []  # parts and frames shown as the sample is opened
+    assert opened["modified"] is False  # drawing the annotations is no change of the user's
     kinds = opened["annotations"]
     for task in ("insert_littlerotor", "insert_bigrotor", "place_lid"):
         assert kinds.get(task) == "ViewProviderTask", kinds
