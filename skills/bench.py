@@ -30,6 +30,7 @@ PART = "big_rotor"
 STEPS = 4500
 RTF_SECONDS = 10.0  # the simulated length of the real-time-factor runs
 BASELINE = "casadi:qpoases"
+MIN_TRAVEL = 1e-4  # m: every timed run must insert (the part approaches at ~10 mm/s; a loop that solves a wrong QP stands still)
 
 
 class _TimedContact:
@@ -95,9 +96,10 @@ def _stats(ns: np.ndarray) -> dict[str, float]:
 
 def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns,
              time_contact: bool = False) -> tuple[dict, dict | None, float]:
-    """Per-step times; with `time_contact` the contact queries are timed too (their wrapper's own
-    overhead then lands in the step, so the step figures come from a run without it)."""
+    """Per-step times, and how far the held part travelled (m); with `time_contact` the contact queries are
+    timed too (their wrapper's own overhead then lands in the step, so the step figures come from a run without it)."""
     cs, spec = _at_the_bore(cell, qp_backend)
+    start = cs.sim.held_pose()[:3, 3].copy()
     timed = None
     if time_contact:
         timed = _TimedContact(cs.sim.contact)
@@ -107,13 +109,16 @@ def _measure(cell, qp_backend: str, steps: int, clock=time.perf_counter_ns,
     res = cs.runner.compile(spec).run(stop_on_event=False, duration=(steps - 1) * cs.sim.cfg.dt, step_ns=ns,
                                       clock=clock)
     if res.event != "max_duration" and not res.ok:
-        raise RuntimeError(f"benchmark insertion failed: {res.event}")
+        raise RuntimeError(f"benchmark insertion failed ({qp_backend}): {res.event}")
+    travel = float(np.linalg.norm(cs.sim.held_pose()[:3, 3] - start))
+    if travel < MIN_TRAVEL:  # a loop that commands no motion is not the loop being timed
+        raise RuntimeError(f"benchmark insertion with {qp_backend} moved the part {travel:.2e} m in {res.t:.2f} s")
     if timed is None:
-        return _stats(ns), None, res.t
+        return _stats(ns), None, travel
     contact = np.array(timed.ns, dtype=np.int64)
     n = min(len(contact), len(ns))
     rest = _stats(ns[:n] - contact[:n])  # the step minus its own contact query, step by step
-    return rest, _stats(contact), res.t
+    return rest, _stats(contact), travel
 
 
 def _realtime_factor(cell, seconds: float = RTF_SECONDS, compiled_contact: bool | None = None) -> tuple[float, float, str, bool]:
@@ -179,7 +184,7 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     rtf_py, rtf_py_cpu, event_py, _ = _realtime_factor(cell, RTF_SECONDS, compiled_contact=False)
     log(f"control:   {rtf_py:.1f}x by the wall clock, {rtf_py_cpu:.1f}x by CPU time (first event: {event_py})")
     log(f"control: {STEPS} cylinder_insert steps with DAQP (condensed QP)")
-    ours, _, _ = _measure(cell, "daqp", STEPS)
+    ours, _, travel = _measure(cell, "daqp", STEPS)
     rest, ours_contact, _ = _measure(cell, "daqp", STEPS, time_contact=True)
     log(f"control:   step median {ours['median']} µs, p99 {ours['p99']} µs (another run, the contact query "
         f"timed: query median {ours_contact['median']} µs, the rest of the step {rest['median']} µs)")
@@ -187,8 +192,9 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     log(f"control:   the same in CPU time of this thread: median {cpu['median']} µs, p99 {cpu['p99']} µs")
     log(f"control: {STEPS // 3} steps with the same QP through casadi.conic ({BASELINE.split(':')[1]})")
     with _stdout_to_stderr():
-        base, _, _ = _measure(cell, BASELINE, STEPS // 3)
-    log(f"control:   step median {base['median']} µs, p99 {base['p99']} µs")
+        base, _, base_travel = _measure(cell, BASELINE, STEPS // 3)
+    log(f"control:   step median {base['median']} µs, p99 {base['p99']} µs (the part moved {base_travel * 1e3:.1f} mm, "
+        f"DAQP's run {travel * 1e3:.1f} mm in {STEPS} steps)")
     with _stdout_to_stderr():
         base_cpu, _, _ = _measure(cell, BASELINE, STEPS // 3, clock=time.thread_time_ns)
     log(f"control:   in CPU time: median {base_cpu['median']} µs, p99 {base_cpu['p99']} µs")
@@ -200,6 +206,7 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     return {
         "cylinder_insert_step_us": ours,
         "baseline_step_us": base,
+        "travel_mm": {"cylinder_insert": round(travel * 1e3, 2), "baseline": round(base_travel * 1e3, 2)},
         "realtime_factor": round(rtf, 2),
         "cylinder_insert_step_cpu_us": cpu,
         "baseline_step_cpu_us": base_cpu,

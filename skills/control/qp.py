@@ -162,6 +162,8 @@ class QPController:
         np.dot(JEw.T, self.JEb, out=self.X)
         if self._one_block:
             np.subtract(self.H0, self._X_H, out=H)
+            if self._box_only:  # f is X's last row only on the non-box path; here it is its own buffer
+                f[:] = self._X_f
         else:
             H[:] = self.H0
             self._H_z -= self._X_H

@@ -1,5 +1,8 @@
 """`arbench bench control` runs its real paths and prints the keys other tools read (timings are not judged)."""
+import pytest
+
 from skills import bench
+from skills.sim.cell import compressor_cell
 
 from ..conftest import strict
 
@@ -17,5 +20,22 @@ def test_control_bench_returns_the_documented_keys(monkeypatch):
     assert out["contact_query_us"]["median"] > 0
     assert set(out["qp_solve_us"]) >= {"daqp", "casadi_conic_qpoases"}
     assert any("pure-Python contact" in line for line in lines)
+    assert out["travel_mm"]["baseline"] >= bench.MIN_TRAVEL * 1e3
     if strict():  # CI: the figures must come from the compiled contact kernel
         assert out["contact_kernel"] == "compiled"
+
+
+def test_the_baseline_solves_the_same_qp_and_moves_the_part_as_far():
+    """The casadi/qpOASES loop is timed as a like-for-like baseline only if it commands what DAQP does."""
+    cell = compressor_cell()
+    steps = 120
+    _, _, ours = bench._measure(cell, "daqp", steps)
+    _, _, base = bench._measure(cell, bench.BASELINE, steps)
+    assert ours > bench.MIN_TRAVEL
+    assert base == pytest.approx(ours, rel=1e-6)
+
+
+def test_a_run_that_does_not_move_the_part_is_refused(monkeypatch):
+    monkeypatch.setattr(bench, "MIN_TRAVEL", 1.0)  # 1 m in 20 steps: no insertion does that
+    with pytest.raises(RuntimeError, match="moved the part"):
+        bench._measure(compressor_cell(), "daqp", 20)
