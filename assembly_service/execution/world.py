@@ -89,7 +89,7 @@ def mates(pkg: AssemblyPackage) -> list[Mate]:
                             depth=p.travel or p.insertion_length, peg_chamfer=p.peg_chamfer, hole_chamfer=p.hole_chamfer, **common))
         elif isinstance(p, ScrewParameters):
             out.append(Mate(kind="thread", nominal_diameter=p.nominal_diameter, pitch=p.pitch,
-                            engagement_length=p.engagement_length, **common))
+                            engagement_length=p.travel or p.engagement_length, **common))
         elif isinstance(p, PlaceParameters):
             out.append(Mate(kind="seat", **common))
     return out

@@ -30,8 +30,8 @@ tools:
     grasp_force: 30.0
 initial_tool: parallel_gripper
 frames:
-  - name: tool_stand
-    pose: {relative_to: world, xyz: [-0.35, 0.45, 0.2], wxyz: [1.0, 0.0, 0.0, 0.0]}
+  - name: tool_stand  # in front beside the fixture: from behind the robot the arm reached the nut feeder at four joint limits
+    pose: {relative_to: world, xyz: [0.20, 0.50, 0.2], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - name: stand_parallel_gripper
     pose: {relative_to: tool_stand, xyz: [0.0, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - name: stand_screwdriver
