@@ -32,6 +32,8 @@ from .peg_hole import PegInHole
 from .raw import RawContact
 
 
+CLEAR_OF_HOLE = 5.0  # nominal diameters off the hole's axis beyond which no flank is computed (a screw on a feeder)
+
 class ScrewThread:
     """A screw/threaded-hole pair: frames as for PegInHole (screw tip z out of the tip, hole mouth z out)."""
 
@@ -115,8 +117,8 @@ class ScrewThread:
         T_hole = T_world_hole_part @ self.T_hole_part_frame
         Rwh, pwh = T_hole[:3, :3], T_hole[:3, 3]
         T = invert(T_hole) @ (T_world_screw_part @ self.T_screw_part_frame)
-        if math.hypot(T[0, 3], T[1, 3]) > self.d / 2:
-            return out  # the screw is not in the hole: its threads cannot touch (the bore's contacts say the rest)
+        if math.hypot(T[0, 3], T[1, 3]) > CLEAR_OF_HOLE * self.d:
+            return out  # the screw is nowhere near the hole: its threads cannot touch (the bore says the rest)
         h = -T[2, 3]  # tip depth below the mouth
         x = self._update_turns(T[:3, :3])
         P = self.pitch
