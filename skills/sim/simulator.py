@@ -6,6 +6,7 @@ that would is clipped and the violation recorded as an event. Deterministic for 
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
@@ -16,6 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from skills.robot.model import LWA, RobotModel
 from skills.sim.camera import Camera, CameraConfig
+from skills.sim.grasp import GraspModel
 from skills.world import WorldModel
 
 
@@ -33,12 +35,17 @@ class SimConfig(BaseModel):
 
 
 GRIPPER_SIGNALS = ("gripper_opened", "gripper_closed", "grasp_missed")  # what the gripper itself reports
+# The grip's deflection follows the torque by this fraction a step (a grip damping, time constant dt/0.02 =
+# 50 ms at 1 kHz): the contact in series with the grip is iterated explicitly, and a full step oscillates once
+# the contact is stiffer than the grip; this is stable up to a contact 99x stiffer (a seated rotor is ~20x).
+GRIP_RELAXATION = 0.02
 
 
 @dataclass
 class SimEvent:
     t: float
     kind: str   # position_limit | velocity_limit | grasped | grasp_missed | released | gripper_opened | gripper_closed
+    #             | grasp_slipped (the part began to turn in the fingers)
     detail: dict[str, Any] = field(default_factory=dict)
 
 
@@ -102,8 +109,12 @@ def _outside_range(q: list[float], limits: list[tuple[float, float]]) -> bool:
 class Simulator:
     def __init__(self, robot: RobotModel, world: WorldModel, q0: np.ndarray, config: SimConfig | None = None,
                  contact: ContactLike | None = None, sensor: SensorLike | None = None,
-                 finger_stroke: float = 0.045, grasp_slip: dict[str, list[float]] | None = None) -> None:
+                 finger_stroke: float = 0.045, grasp_slip: dict[str, list[float]] | None = None,
+                 grasp: GraspModel | None = None, grip_elastic: bool = True) -> None:
+        """`grasp`: the fingers' hold about their axis, slip past friction (None: rigid); `grip_elastic`: the
+        part also turns τ/K_θ below the slip torque (False where the controller's admittance is that compliance)."""
         self.cfg = config or SimConfig()
+        self.grasp, self.grip_elastic = grasp, grip_elastic
         self.grasp_slip = {k: np.asarray(v, dtype=float) for k, v in (grasp_slip or {}).items()}  # TCP axes, m
         # The controller's RobotModel itself: its kinematics are a pure function of q, and `update` is a no-op
         # at the q it last saw, so the controller's update at sim.q reuses the sim's (one computation a step).
@@ -146,6 +157,7 @@ class Simulator:
         self._q_lim = list(zip(self.robot.q_min.tolist(), self.robot.q_max.tolist()))
         self._qstep = np.zeros(self.robot.nq)
         self.last_contact: Any = None
+        self._grip_reset()
         self._kinematics()
 
     # -- state ---------------------------------------------------------------------------------
@@ -179,7 +191,64 @@ class Simulator:
                 T = self.T_wb @ T
             else:
                 T[:3, 3] += self._p_wb
+            if self.grip_angle:  # turned in the fingers about their axis through the TCP
+                self._held_nominal = T
+                T = T @ self._grip_turn(self.grip_angle)
             self.part_pose[self.held] = T
+
+    # -- the grip: compliance about the finger axis, then slip ---------------------------------------
+    def _grip_reset(self) -> None:
+        self.grip_angle = 0.0      # the part's rotation in the fingers about their axis, rad (elastic + slipped)
+        self.grip_slipped = 0.0    # the part of it friction gave way to (stays when the load goes)
+        self.grip_torque = 0.0     # the load's torque about the finger axis through the TCP, N m
+        self._grip_elastic = 0.0
+        self._grip_slipping = False
+        self._held_nominal: np.ndarray | None = None
+
+    def _grip_setup(self) -> None:
+        """The finger axis (TCP x, the fingers' closing direction) and the TCP, in the held part's frame."""
+        T_ht = np.linalg.inv(self.T_tcp_held)
+        a, c = T_ht[:3, 0].copy(), T_ht[:3, 3].copy()
+        self._grip_a, self._grip_c = a, c
+        self._grip_av = np.vstack([a, np.cross(a, c)])  # rows: a, a × c (part axes)
+        self._grip_uv = np.zeros((2, 3))
+        self._grip_k = float(self.grasp.rotational_stiffness)
+        self._grip_cap = float(self.grasp.slip_torque) / self._grip_k  # the largest elastic deflection
+
+    def _grip_turn(self, angle: float) -> np.ndarray:
+        """Rotation by `angle` about the finger axis through the TCP, in the part's frame (it fixes a and c)."""
+        (x, y, z), c = self._grip_a.tolist(), self._grip_c
+        s, k = math.sin(angle), 1.0 - math.cos(angle)
+        R = np.array([[1 - k * (y * y + z * z), k * x * y - s * z, k * x * z + s * y],
+                      [k * x * y + s * z, 1 - k * (x * x + z * z), k * y * z - s * x],
+                      [k * x * z - s * y, k * y * z + s * x, 1 - k * (x * x + y * y)]])
+        M = np.eye(4)
+        M[:3, :3] = R
+        M[:3, 3] = c - R @ c
+        return M
+
+    def _step_grip(self) -> None:
+        """Elastic below τ_slip = μF·span/2 (θ = τ/K_θ); past it the excess turns the part for good."""
+        np.dot(self._grip_av, self.part_pose[self.held][:3, :3].T, out=self._grip_uv)  # a, a×c in world axes
+        (ux, uy, uz), (vx, vy, vz) = self._grip_uv.tolist()
+        (fx, fy, fz), (tx, ty, tz) = self._ww2.tolist()
+        tau = ux * tx + uy * ty + uz * tz - (vx * fx + vy * fy + vz * fz)  # about the axis through the TCP
+        self.grip_torque = tau
+        if self.grip_elastic:  # the applied deflection follows the load, relaxed
+            e = self._grip_elastic + GRIP_RELAXATION * (tau / self._grip_k - self._grip_elastic)
+        else:  # the deflection is the controller's: here it only tells whether friction holds
+            e = tau / self._grip_k
+        cap = self._grip_cap
+        slipping = e > cap or e < -cap
+        if slipping:
+            limited = cap if e > 0 else -cap
+            self.grip_slipped += (e - limited) * (1.0 if self.grip_elastic else GRIP_RELAXATION)
+            e = limited
+            if not self._grip_slipping:
+                self.events.append(SimEvent(self.t, "grasp_slipped", {"part": self.held, "torque": tau}))
+        self._grip_slipping = slipping
+        self._grip_elastic = e
+        self.grip_angle = self.grip_slipped + e if self.grip_elastic else self.grip_slipped
 
     # -- commands ------------------------------------------------------------------------------
     def close_gripper(self) -> None:
@@ -231,6 +300,7 @@ class Simulator:
                 self.events.append(SimEvent(self.t, "released", {"part": self.held}))
                 self.held = None
                 self.T_tcp_held = np.eye(4)
+                self._grip_reset()  # the part stays where it turned to
                 self._shift = np.eye(6)
                 if self.contact is not None:
                     self.contact.set_held(None)
@@ -263,6 +333,9 @@ class Simulator:
             self.part_pose[name] = tcp @ self.T_tcp_held
         r = self.robot
         self._held_fid = r.attach_frame("sim_held_part", r.tcp, self.T_tcp_held)
+        self._grip_reset()
+        if self.grasp is not None:
+            self._grip_setup()
         r.update(self.q)  # attaching may have rebuilt the Pinocchio data
         T_sh = np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid)
         rs, R_sh = T_sh[:3, 3], T_sh[:3, :3]
@@ -290,6 +363,8 @@ class Simulator:
             res = self.contact.step(T_h, tw, dt)
             self.last_contact = res
             self.wrench_world[:] = res.wrench
+            if self.grasp is not None:
+                self._step_grip()
         self._sense()
 
     def _sense(self) -> None:
@@ -299,10 +374,21 @@ class Simulator:
             ws[:] = 0.0  # no held part, no contact wrench
         else:
             # into the held part's axes (R_whᵀf, R_whᵀτ), then the constant map to the sensor
-            np.dot(self._ww2, self.part_pose[self.held][:3, :3], out=self._wa2)
+            if self.grip_angle and self._held_nominal is not None:
+                self._sense_turned()
+            else:
+                np.dot(self._ww2, self.part_pose[self.held][:3, :3], out=self._wa2)
             np.dot(self._shift, self._ws_axes, out=ws)
         # rebound, not copied: readers take sim.ft afresh each step
         self.ft = ws.copy() if self.sensor is None else self.sensor.measure(ws)
+
+    def _sense_turned(self) -> None:
+        """The wrench moved from the turned part's origin to where the sensor map expects it (the unturned one)."""
+        Tn = self._held_nominal
+        dx, dy, dz = (self.part_pose[self.held][:3, 3] - Tn[:3, 3]).tolist()
+        (fx, fy, fz), (tx, ty, tz) = self._ww2.tolist()
+        w2 = np.array([[fx, fy, fz], [tx + dy * fz - dz * fy, ty + dz * fx - dx * fz, tz + dx * fy - dy * fx]])
+        np.dot(w2, Tn[:3, :3], out=self._wa2)
 
     def _event(self, kind: str, **detail: Any) -> None:
         self.events.append(SimEvent(self.t, kind, detail))

@@ -167,3 +167,84 @@ def test_a_rotated_robot_base_moves_held_parts_and_the_sensor_consistently(robot
     assert np.allclose(sim.part_pose["small_rotor"], sim.T_world_tcp @ T_rel, atol=1e-12)
     T_s = world.robot_base.matrix() @ sim.robot.fk(sim.q, sim.robot.ft_sensor)
     assert np.allclose(sim.T_world_sensor, T_s)
+
+
+class _Couple:
+    """A contact that puts a pure torque on the held part (world axes), ramped by the test."""
+
+    def __init__(self) -> None:
+        self.wrench = np.zeros(6)
+
+    def set_held(self, part):
+        pass
+
+    def step(self, T, twist, dt):
+        return self
+
+
+def _turn_about(axis: np.ndarray, R0: np.ndarray, R: np.ndarray) -> float:
+    """The signed rotation angle of R relative to R0 about the world axis `axis` (a pure rotation about it)."""
+    dR = R @ R0.T
+    return float(np.arctan2(axis @ np.array([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]]) / 2,
+                            (np.trace(dR) - 1) / 2))
+
+
+def test_a_torque_ramp_turns_the_held_part_elastically_then_it_slips_at_mu_f_span_over_2(robot, cell):
+    from skills.sim.grasp import GraspModel
+
+    grasp = GraspModel()
+    contact = _Couple()
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=grasp)
+    _at_grasp(robot, sim, cell, "big_rotor")
+    sim.close_gripper()
+    for _ in range(12):
+        sim.step(np.zeros(7))
+    assert sim.held == "big_rotor"
+    T_tcp = sim.T_world_tcp
+    axis, p_tcp = T_tcp[:3, 0], T_tcp[:3, 3]  # the fingers close along the TCP's x
+    T0 = sim.part_pose["big_rotor"].copy()
+    point_at_tcp = np.linalg.inv(T0) @ np.append(p_tcp, 1.0)  # the part's point between the pads
+    K, tau_slip = grasp.rotational_stiffness, grasp.slip_torque
+    assert tau_slip == pytest.approx(0.3 * 400 * 0.04 / 2)
+    # a staircase of torques, each held until the grip has settled (600 steps, twelve of its time constants)
+    turned = 0.0
+    for level in (0.25, 0.5, 0.75, 0.9, 0.95, 0.98, 1.02, 1.05, 1.2):
+        contact.wrench[3:] = level * tau_slip * axis
+        history = []
+        for _ in range(600):
+            sim.step(np.zeros(7))
+            T = sim.part_pose["big_rotor"]
+            history.append(_turn_about(axis, T0[:3, :3], T[:3, :3]))
+            assert np.allclose(T @ point_at_tcp, np.append(p_tcp, 1.0), atol=1e-9)  # turns about the finger axis
+        turned, creep = history[-1], history[-1] - history[-100]
+        if level < 1.0:  # held by friction: elastic, θ = τ/K_θ, and it stays there
+            assert turned == pytest.approx(level * tau_slip / K, rel=0.01) and abs(creep) < 1e-6
+            assert not any(e.kind == "grasp_slipped" for e in sim.events)
+        else:  # past μF·span/2 the part keeps turning in the fingers
+            assert creep > 1e-5
+            assert any(e.kind == "grasp_slipped" for e in sim.events)
+    contact.wrench[:] = 0.0  # unloaded, the elastic part springs back; the slip stays
+    for _ in range(400):
+        sim.step(np.zeros(7))
+    kept = _turn_about(axis, T0[:3, :3], sim.part_pose["big_rotor"][:3, :3])
+    assert kept > 0.01 and kept == pytest.approx(turned - tau_slip / K, rel=0.02)
+
+
+def test_without_the_elastic_turn_the_part_holds_still_until_it_slips_at_mu_f_span_over_2(robot, cell):
+    """build_simulator's mode (the runner's admittance is the compliance): rigid below τ_slip, turning past it."""
+    from skills.sim.grasp import GraspModel
+
+    grasp, contact = GraspModel(), _Couple()
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=grasp,
+                    grip_elastic=False)
+    _at_grasp(robot, sim, cell, "big_rotor")
+    sim.close_gripper()
+    for _ in range(12):
+        sim.step(np.zeros(7))
+    axis, T0 = sim.T_world_tcp[:3, 0], sim.part_pose["big_rotor"].copy()
+    for level, turns in ((0.97, False), (1.03, True)):
+        contact.wrench[3:] = level * grasp.slip_torque * axis
+        for _ in range(50):
+            sim.step(np.zeros(7))
+        turned = _turn_about(axis, T0[:3, :3], sim.part_pose["big_rotor"][:3, :3])
+        assert (turned > 1e-6) == turns and (turns or turned == 0.0)
