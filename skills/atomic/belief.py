@@ -65,7 +65,23 @@ class Belief:
         self.held = self.grasp_frame = self.T_tcp_held = None
 
     def locate(self, part: str, T_world_part: np.ndarray) -> None:
-        """A sensor's estimate of a part's pose replaces the belief."""
+        """A sensor's estimate of a part's pose replaces the belief. A part not in the hand rests on its support
+        (a shelf, a fixture), which fixes its height and its axis: of the estimate only the pose in the support's
+        plane is taken (x, y in the part's frame, the turn about its z), the rest stays as believed (the camera's
+        noise in height or tilt would put a part that cannot have moved that way off its seat or past c/mu)."""
         if part not in self.part_pose:
             raise SkillError(f"locate: no part named '{part}' in the world")
-        self.part_pose[part] = np.array(T_world_part, dtype=float)
+        T = np.array(T_world_part, dtype=float)
+        if part != self.held:
+            T = self.part_pose[part] @ _in_plane(np.linalg.inv(self.part_pose[part]) @ T)
+        self.part_pose[part] = T
+
+
+def _in_plane(D: np.ndarray) -> np.ndarray:
+    """The planar part of a frame offset: its translation in x-y and its turn about z (no height, no tilt)."""
+    yaw = np.arctan2(D[1, 0] - D[0, 1], D[0, 0] + D[1, 1])
+    c, s = np.cos(yaw), np.sin(yaw)
+    P = np.eye(4)
+    P[:2, :2] = [[c, -s], [s, c]]
+    P[:2, 3] = D[:2, 3]
+    return P

@@ -138,10 +138,10 @@ class SkillRunner:
 
     def locate(self, part: str) -> np.ndarray:
         """Localise `part` with the cell's modelled camera (its own noise): the estimate becomes the belief
-        that goals on the part's frames resolve against. Returns the estimated world pose."""
-        T = self.sim.camera.observe(part)
-        self.belief.locate(part, T)
-        return T
+        that goals on the part's frames resolve against (of a part on its support only its in-plane pose, see
+        `Belief.locate`). Returns the believed world pose after the estimate."""
+        self.belief.locate(part, self.sim.camera.observe(part))
+        return self.belief.part_pose[part].copy()
 
     def _gripper_finished(self, spec: AtomicSkillSpec, result: "SkillResult") -> None:
         """Update the belief after a gripper skill, from what the gripper reported."""

@@ -42,3 +42,16 @@ def test_robustness_specs_and_figures(lid_record):
     assert (doc["runs"], doc["successes"], doc["success_rate"]) == (2, 1, 0.5)
     assert doc["by_event"] == {"insertion_failed": 1} and doc["perturbation"]["mu_scale"] == 0.3
     assert 0 < doc["wilson95_low"] < 0.5
+
+
+def test_the_little_rotor_goes_in_under_the_draw_that_jammed_it():
+    """Robustness trial 0 at 1 mm / 1 deg / mu +-30 %: the rotor 0.59 mm off on its shelf, steel on aluminium mu x0.74.
+    The camera's 0.2 mm height noise once reached the belief of where the rotor sat in the fingers: seated in truth,
+    it looked 0.2 mm short of its seat (tolerance 0.05 mm), so `jammed` fired on the dither torque at the bottom."""
+    rec = run_trial(TrialInput(index=0, kind="plan", seed=2968811710,
+                               perturbation=Perturbation(presentation_mm=1.0, presentation_deg=1.0, mu_scale=0.3),
+                               params={"assembly": "compressor", "tasks": ["insert_littlerotor"]}))
+    [task] = rec.tasks
+    assert rec.sampled["parts"]["small_rotor"]["dy_m"] == pytest.approx(-5.85e-4, abs=1e-6)  # the failing draw
+    assert task.status == "succeeded" and [a.ok for a in task.attempts] == [True]  # first attempt, no recovery
+    assert task.pose_error.position_m < 1e-4  # at its CAD seat, to the contact's compliance

@@ -91,3 +91,21 @@ def test_a_perturbed_truth_moves_no_goal_and_the_camera_finds_it(cell):
     assert np.linalg.norm(estimate[:3, 3] - truth[:3, 3]) < 5 * noise * np.sqrt(3)
     shift = _hole_goal(moved)[:3, 3] - _hole_goal(nominal)[:3, 3]
     assert np.linalg.norm(shift - truth[:3, :3] @ [0.003, -0.002, 0.0]) < 1e-3  # 3.6 mm moved, to camera noise
+
+
+def test_locating_a_part_on_its_support_takes_only_its_in_plane_pose(cell):
+    """A rotor standing on its shelf can be off in x, y and its turn about z, never in height or tilt: the camera's
+    height and tilt noise (0.2 mm, 2 mrad) must not reach the belief, or the seat depth is misjudged by more than
+    the 0.05 mm seat tolerance and the part is tilted towards Whitney's wedging angle c/mu (0.0016/mu)."""
+    cs = make_cell_sim(cell)
+    before = cs.runner.belief.part_pose["small_rotor"].copy()
+    tilt = np.array([[1, 0, 0], [0, np.cos(0.005), -np.sin(0.005)], [0, np.sin(0.005), np.cos(0.005)]])
+    yaw = np.array([[np.cos(0.01), -np.sin(0.01), 0], [np.sin(0.01), np.cos(0.01), 0], [0, 0, 1]])
+    offset = np.eye(4)
+    offset[:3, :3] = tilt @ yaw
+    offset[:3, 3] = [4e-4, -3e-4, 5e-4]  # 0.5 mm high
+    cs.runner.belief.locate("small_rotor", before @ offset)
+    after = np.linalg.inv(before) @ cs.runner.belief.part_pose["small_rotor"]
+    assert np.allclose(after[:3, 3], [4e-4, -3e-4, 0.0], atol=1e-12)  # in plane, at its believed height
+    assert after[2, 2] == pytest.approx(1.0, abs=1e-12)  # upright
+    assert np.arctan2(after[1, 0], after[0, 0]) == pytest.approx(0.01, abs=2e-4)  # the turn about z is taken
