@@ -4,7 +4,8 @@ the API on the simulated cell, with a progress bar, and print each task's result
 With a PLAN.json (as `arbench plan -o` writes it) the package is uploaded (`--package`, default the sample of
 the plan's assembly under cad_samples/) and planned with the file's cell and rules; the run goes ahead only if
 the planner binds the same machines as the file. With no `--url` it runs on a local planner (a temporary data
-folder), like `arbench demo`. The exit code is 0 only when every task succeeded.
+folder), like `arbench demo`. The exit code is 0 only when every task succeeded and
+its pose error was verified within its tolerance.
 """
 from __future__ import annotations
 
@@ -61,7 +62,8 @@ def format_result(body: dict[str, Any]) -> str:
         pos = f"{pe['position_m'] * 1e3:.3f} mm / {pe['angle_rad'] * 57.29577951:.3f} deg" if pe else "-"
         force = "-" if t.get("final_axial_force_n") is None else f"{t['final_axial_force_n']:.1f} N"
         setp = "" if t.get("setpoint_n") is None else f" (setpoint {t['setpoint_n']:.1f} N)"
-        lines.append(f"  {t['task']:<22} {t['status']:<10} {t['composed_skill']:<26} attempts {len(t['attempts'])}"
+        check = {True: "verified", False: "NOT VERIFIED", None: "-"}[t.get("verified")]
+        lines.append(f"  {t['task']:<22} {t['status']:<10} {check:<12} {t['composed_skill']:<26} attempts {len(t['attempts'])}"
                      f"  pose error {pos}  force {force}{setp}")
     return "\n".join(lines) + "\n"
 
@@ -116,8 +118,13 @@ def _run(args: argparse.Namespace) -> int:
             print(f"arbench execute: {exc}", file=sys.stderr)
             return 2
     print(json.dumps(body, indent=2) if args.json else format_result(body), end="\n" if args.json else "")
-    ok = body["status"] == "succeeded" and all(t["status"] == "succeeded" for t in body["tasks"])
-    return 0 if ok else 1
+    return 0 if all_assembled(body) else 1
+
+
+def all_assembled(body: dict[str, Any]) -> bool:
+    """Every task's machine succeeded and scoring verified its part within its tolerance."""
+    return body["status"] == "succeeded" and all(t["status"] == "succeeded" and t.get("verified") is True
+                                                 for t in body["tasks"])
 
 
 def register(sub: argparse._SubParsersAction) -> None:

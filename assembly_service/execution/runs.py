@@ -70,7 +70,8 @@ class ExecutionRuns:
         eid = str(uuid.uuid4())
         request = {"seed": seed, "scenario": None if scenario is None else scenario.model_dump(mode="json"),
                    "speed": speed}
-        tasks = [{"task": e.task, "status": "pending", "attempts": [], "composed_skill": e.composed_skill.name,
+        tasks = [{"task": e.task, "status": "pending", "verified": None, "attempts": [],
+                  "composed_skill": e.composed_skill.name,
                   "state": None, "pose_error": None, "final_axial_force_n": None,
                   "setpoint_n": e.process_parameters.insertion_force if e.process_parameters else None,
                   "duration_s": None, "tool_change": None if e.tool_change_skill is None else {

@@ -207,11 +207,16 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                  cross_thread_torque: float = 0.5, depth_tolerance: float = 5e-4, gains: list[float] | None = None,
                  safety_force: float = 100.0, safety_torque: float = 10.0, timeout: float = 30.0,
                  stroke_angle: float | None = None, find_start: bool = True,
+                 max_axis_offset: float = 1e-3, max_tilt: float = math.radians(5.0),
                  name: str | None = None) -> AtomicSkillSpec:
     """Find the thread start by a reverse turn (the engagement drop of about a pitch), then turn in at
-    `turn_rate` rad/s with the axial velocity following the pitch and a light axial force. Success at the
-    engagement length below the mouth of `hole_frame` or at `final_torque`; cross-thread if |τ_z|
-    passes `cross_thread_torque` before that depth.
+    `turn_rate` rad/s with the axial velocity following the pitch and a light axial force. Success only
+    with the believed advance (encoders through the belief grasp) at the engagement length below the mouth of
+    `hole_frame`, while on the hole's axis: `engaged` there, or `torque_reached` (|τ_z| at `final_torque`)
+    there; a torque spike short of it is no success. Cross-thread
+    if |τ_z| passes `cross_thread_torque` before that depth; `not_engaged` if the screw's believed axis
+    leaves the hole's by more than `max_axis_offset` m or tilts from it by more than `max_tilt` rad (a screw
+    in its thread cannot: it has walked out of it).
 
     A ratchet (a wrist that turns less than the screw must): with `stroke_angle` (rad) the reverse turn
     ends with `search_stroke_done` and the turn-in with `stroke_done` after that angle (the machine
@@ -248,7 +253,8 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                     "final_torque": final_torque, "cross_thread_torque": cross_thread_torque,
                     "safety_force": safety_force, "safety_torque": safety_torque,
                     "find_time": reverse_turns * 2 * math.pi / turn_rate, "timeout": timeout,
-                    "stroke_time": (stroke_angle or 0.0) / turn_rate},
+                    "stroke_time": (stroke_angle or 0.0) / turn_rate, "max_axis_offset": max_axis_offset,
+                    "max_tilt": max_tilt},
         phases=[*find_phases,
             {"name": "turn_in",
              "constraints": [{"name": "turn", "kind": "velocity_equality", "output": twist,
@@ -258,11 +264,16 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                           {"event": "cross_thread", "outcome": "failure", "type": "torque_above_before_depth",
                            "frame": frame, "goal": hole, "threshold": "$cross_thread_torque",
                            "depth": "$success_depth"},
-                          {"event": "torque_reached", "outcome": "success", "type": "torque_above", "frame": frame,
-                           "threshold": "$final_torque"}, *turn_monitors]},
+                          {"event": "torque_reached", "outcome": "success", "type": "torque_above_at_depth",
+                           "frame": frame, "goal": hole, "threshold": "$final_torque", "depth": "$success_depth"},
+                          *turn_monitors]},
         ],
         monitors=[{"event": "safety_wrench", "outcome": "failure", "type": "wrench_above", "frame": frame,
                    "threshold": "$safety_force", "torque_threshold": "$safety_torque"},
+                  {"event": "not_engaged", "outcome": "failure", "type": "off_axis", "frame": frame, "goal": hole,
+                   "threshold": "$max_axis_offset"},
+                  {"event": "not_engaged", "outcome": "failure", "type": "tipped", "frame": frame, "goal": hole,
+                   "angle_tolerance": "$max_tilt"},
                   {"event": "timeout", "outcome": "failure", "type": "timeout", "duration": "$timeout"}],
         outputs=["t", "q", "wrench", "twist", "depth"], max_duration=timeout + 1.0,
     )

@@ -370,8 +370,8 @@ class CompiledSkill:
             px, py, pz = frame.p
             return px * zx + py * zy + pz * zz - s0
 
-        if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth", "stalled", "seated",
-                                             "tipped", "jammed"):
+        if m.goal is not None and m.type in ("depth_reached", "torque_above_before_depth", "torque_above_at_depth",
+                                             "stalled", "seated", "tipped", "jammed", "off_axis"):
             G = self.runner.goal_matrix(m.goal, frame)  # a hole frame, z out of the hole
             gx, gy, gz = G[:3, 2].tolist()
             g0 = float(G[:3, 3] @ G[:3, 2])
@@ -419,6 +419,13 @@ class CompiledSkill:
         if m.type == "torque_above_before_depth":
             expected = float(m.depth)
             return lambda: abs(ctx.tz) > thr and armed() and depth() < expected
+        if m.type == "torque_above_at_depth":
+            home = float(m.depth)
+            return lambda: abs(ctx.tz) > thr and armed() and depth() >= home
+        if m.type == "off_axis":
+            if m.goal is None:
+                raise SkillError(f"monitor '{m.event}': off_axis needs a goal (the hole frame)")
+            return self._off_axis(frame, G, thr)
         if m.type == "drop_detected":
             progress = _progress(advance, max(1, int(round(float(m.duration) / sim.cfg.dt))))
 
@@ -444,6 +451,19 @@ class CompiledSkill:
                 return ctx.t - since[0] >= hold
             since[0] = None
             return False
+        return check
+
+    def _off_axis(self, frame: MovedFrame, G: np.ndarray, limit: float) -> Callable[[], bool]:
+        """The moved frame's origin (believed, from the encoders) radially further than `limit` from the goal's axis."""
+        ox, oy, oz = G[:3, 3].tolist()
+        ax, ay, az = G[:3, 2].tolist()
+        limit2 = limit * limit
+
+        def check() -> bool:
+            px, py, pz = frame.p
+            dx, dy, dz = px - ox, py - oy, pz - oz
+            along = dx * ax + dy * ay + dz * az
+            return dx * dx + dy * dy + dz * dz - along * along > limit2
         return check
 
     def _tipped(self, m: MonitorSpec, frame: MovedFrame, G: np.ndarray) -> Callable[[], bool]:

@@ -107,6 +107,8 @@ MonitorType = Literal[
                        # with lateral force above `force_threshold` or lateral torque above `torque_threshold`
     "torque_above",    # |τ_z| above threshold
     "torque_above_before_depth",  # |τ_z| above threshold while advanced < `depth` (cross-thread)
+    "torque_above_at_depth",  # |τ_z| above threshold with the moved frame ≥ `depth` below `goal` (screwed home)
+    "off_axis",        # the moved frame's origin more than `threshold` m radially off the goal's z axis
     "drop_detected",   # an axial advance of ≥ threshold within `duration` s (thread start found)
     "gripper_done",    # the gripper finished its motion
     "grasp_missed",    # the gripper closed on no part's grasp frame

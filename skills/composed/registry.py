@@ -55,7 +55,7 @@ ATOMIC_SKILLS: dict[str, AtomicEntry] = {
                                                                       "timeout"),
                                    ("frame", "hole_frame")),
     "screw_insert": AtomicEntry(L.screw_insert, ("engaged", "torque_reached", "stroke_done", "search_stroke_done"),
-                                ("cross_thread", "thread_start_not_found", "safety_wrench", "timeout"),
+                                ("cross_thread", "not_engaged", "thread_start_not_found", "safety_wrench", "timeout"),
                                 ("frame", "hole_frame")),
     "open_gripper": AtomicEntry(L.open_gripper, ("gripper_opened",), ("timeout",), ("frame",),
                                 signature_of=L.gripper, fixed=("close",)),

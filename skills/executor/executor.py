@@ -28,6 +28,10 @@ SAMPLE_PERIOD = 0.02  # s of sim time: 50 Hz samples
 LOCATE_VIEWS = 8      # camera views averaged when a part is re-localised
 
 
+# the acceptance a task's pose error is checked against (issue 11: 0.05 mm and 0.1 deg)
+ACCEPTANCE_TOLERANCE = {"position_m": 5e-5, "angle_rad": math.radians(0.1)}
+
+
 @dataclass
 class ExecutionTask:
     """One plan entry, as the executor needs it: the bound machine and what scores it."""
@@ -39,17 +43,18 @@ class ExecutionTask:
     assembled: Pose = field(metadata={"doc": "the moving part's frame in the fixed part's frame, assembled (CAD)"})
     setpoint_n: float | None = None
     scored: bool = True  # False for a machine that places no part (a tool change)
+    tolerance: dict[str, float] = field(default_factory=lambda: dict(ACCEPTANCE_TOLERANCE))
 
     def to_json(self) -> dict:
         return {"task": self.task, "machine": self.machine.model_dump(mode="json"), "moving_part": self.moving_part,
                 "fixed_part": self.fixed_part, "assembled": self.assembled.model_dump(), "setpoint_n": self.setpoint_n,
-                "scored": self.scored}
+                "scored": self.scored, "tolerance": self.tolerance}
 
     @classmethod
     def from_json(cls, d: dict) -> "ExecutionTask":
         return cls(task=d["task"], machine=ComposedSkillSpec.model_validate(d["machine"]), moving_part=d["moving_part"],
                    fixed_part=d["fixed_part"], assembled=Pose(**d["assembled"]), setpoint_n=d.get("setpoint_n"),
-                   scored=d.get("scored", True))
+                   scored=d.get("scored", True), tolerance=d.get("tolerance", dict(ACCEPTANCE_TOLERANCE)))
 
 
 @dataclass
@@ -87,14 +92,16 @@ class TaskOutcome:
     state: str | None = None
     attempts: list[dict] = field(default_factory=list)
     pose_error: dict | None = None
+    verified: bool | None = None  # pose_error within the task's tolerance (None: not scored, or not released)
+    tolerance: dict[str, float] | None = None
     final_axial_force_n: float | None = None
     setpoint_n: float | None = None
     duration_s: float | None = None
     tool_change: "TaskOutcome | None" = None  # the tool change run just before this task, if any
 
     def to_json(self) -> dict:
-        out = {k: getattr(self, k) for k in ("task", "status", "attempts", "composed_skill", "state", "pose_error",
-                                             "final_axial_force_n", "setpoint_n", "duration_s")}
+        out = {k: getattr(self, k) for k in ("task", "status", "verified", "tolerance", "attempts", "composed_skill",
+                                             "state", "pose_error", "final_axial_force_n", "setpoint_n", "duration_s")}
         return out | {"tool_change": None if self.tool_change is None else self.tool_change.to_json()}
 
 
@@ -180,8 +187,9 @@ class Executor:
                                      "recovery": kind, "why": why, "end_state": end, **info})
             if end == machine.final:
                 outcome.status, outcome.duration_s = "succeeded", round(self.sim.t - t0, 6)
-                outcome.pose_error = self.pose_error(task) if task.scored else None
+                self._score(task, outcome)
                 self._event("task_succeeded", attempt=attempt, pose_error=outcome.pose_error,
+                            verified=outcome.verified, tolerance=outcome.tolerance,
                             final_axial_force_n=outcome.final_axial_force_n, duration_s=outcome.duration_s)
                 return True
             failure = Failure(task, machine, end, machine.error(end).reason, info["event"], info["state"], attempt,
@@ -313,6 +321,14 @@ class Executor:
                            contacts=contacts)
 
     # -- scoring: the one place that compares truth and belief -----------------------------------------
+    def _score(self, task: ExecutionTask, outcome: TaskOutcome) -> None:
+        """A released part's pose error, and whether it is within the task's tolerance (assembled)."""
+        if not task.scored:
+            return
+        outcome.pose_error, outcome.tolerance = self.pose_error(task), dict(task.tolerance)
+        outcome.verified = (outcome.pose_error["position_m"] <= task.tolerance["position_m"]
+                            and outcome.pose_error["angle_rad"] <= task.tolerance["angle_rad"])
+
     def pose_error(self, task: ExecutionTask) -> dict:
         """The moving part in the fixed part's frame (simulated truth) against its CAD assembled pose. For a
         part with a symmetry frame only the tilt of its axis counts (the turn about it is free)."""

@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from assembly_service.cli import main
+from assembly_service.cli.execute import all_assembled
 
 
 
@@ -17,8 +18,20 @@ def _plan_file(tmp_path, compressor_planned) -> Path:
 def test_execute_a_plan_file_on_a_local_planner(tmp_path, capsys, compressor_planned):
     code = main(["execute", str(_plan_file(tmp_path, compressor_planned)), "--json"])
     body = json.loads(capsys.readouterr().out)
-    assert code == 0 and body["status"] == "succeeded"
-    assert [t["status"] for t in body["tasks"]] == ["succeeded"] * 3
+    assert body["status"] == "succeeded" and [t["status"] for t in body["tasks"]] == ["succeeded"] * 3
+    for t in body["tasks"]:  # verified: the released part within the tolerance it names
+        pe, tol = t["pose_error"], t["tolerance"]
+        assert t["verified"] is (pe["position_m"] <= tol["position_m"] and pe["angle_rad"] <= tol["angle_rad"])
+    assert [t["verified"] for t in body["tasks"][:2]] == [True, True]  # the rotors seat within 0.05 mm
+    # the exit code is 0 only if every task also verified (place_lid rests 0.5 mm off its CAD pose today)
+    assert code == (0 if all(t["verified"] for t in body["tasks"]) else 1)
+
+
+def test_execute_exits_non_zero_for_a_task_that_succeeded_but_is_not_verified():
+    task = {"task": "screw", "status": "succeeded", "verified": False}
+    assert not all_assembled({"status": "succeeded", "tasks": [task]})
+    assert all_assembled({"status": "succeeded", "tasks": [{**task, "verified": True}]})
+    assert not all_assembled({"status": "succeeded", "tasks": [{**task, "verified": None}]})
 
 
 def test_execute_refuses_a_plan_file_the_planner_would_bind_differently(tmp_path, capsys, compressor_planned):

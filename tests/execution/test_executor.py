@@ -1,12 +1,16 @@
 """The executor runs the plan's machines on the simulator: events, samples, scoring, replay, control."""
 from __future__ import annotations
 
+import dataclasses
+import math
 import threading
 
 import pytest
 
 from assembly_service.execution.tasks import HOME_Q
 from skills.executor import Control, ControlConflict, Executor, RecordStream, replay, state_sequence
+from skills.executor.executor import TaskOutcome
+from skills.world import Pose
 
 
 @pytest.fixture(scope="module")
@@ -28,6 +32,22 @@ def test_place_lid_runs_its_machine_to_done_and_scores_the_pose(lid_run):
     assert abs(outcome.final_axial_force_n) > 10.0 * 0.5  # the guarded move stopped on contact (|F| > 10 N)
     lid_z = ex.sim.part_pose["lid"][2, 3]
     assert lid_z == pytest.approx(world.part("housing").pose.xyz[2] + 0.222, abs=1e-3)  # seated on the housing
+
+
+def test_a_part_off_its_cad_pose_succeeds_but_is_not_verified(lid_run):
+    """Scoring checks the released part against its CAD pose: the same run scored against an assembled
+    pose 1 mm away is a machine success that is not assembled (verified False)."""
+    world, ex, [outcome] = lid_run
+    assert outcome.verified is (outcome.pose_error["position_m"] <= 5e-5
+                                and outcome.pose_error["angle_rad"] <= math.radians(0.1))
+    [task] = [t for t in ex.tasks if t.task == "place_lid"]
+    moved = task.assembled.matrix()
+    moved[0, 3] += 1e-3
+    shifted = dataclasses.replace(task, assembled=Pose.from_matrix(moved))
+    scored = TaskOutcome(task.task, task.machine.name, status="succeeded")
+    ex._score(shifted, scored)
+    assert scored.verified is False and scored.pose_error["position_m"] > 9e-4
+    assert scored.to_json()["verified"] is False and scored.to_json()["status"] == "succeeded"
 
 
 def test_records_follow_the_interface(lid_run):

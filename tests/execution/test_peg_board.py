@@ -62,7 +62,9 @@ def test_the_tightest_peg_seats_in_its_blind_hole(peg_board_planned):
 def test_the_screw_machine_ratchets_inside_joint_7s_range_and_counts_its_strokes(peg_board_planned):
     _, _, world, tasks = peg_board_planned
     [task] = [t for t in tasks if t.task == "screw_m8_in"]
-    short = dataclasses.replace(task, machine=task.machine.bind({"max_strokes": 2}))
+    # the loop's mechanics only: the axis monitors are opened up (the shallow screw walks off its axis, see below)
+    short = dataclasses.replace(task, machine=task.machine.bind({"max_strokes": 2, "max_axis_offset": 1.0,
+                                                                 "max_tilt": 3.0}))
     ex = Executor(world, [short], HOME_Q, seed=0)
     [outcome] = ex.run()
     events = ex.stream.snapshot("event")
@@ -79,3 +81,21 @@ def test_the_screw_machine_ratchets_inside_joint_7s_range_and_counts_its_strokes
     [thread] = [m for m in world.mates if m.kind == "thread"]
     advance = task.machine.parameters["stroke_angle"] / (2 * np.pi) * thread.pitch  
     assert np.diff(z) == pytest.approx([-advance, -advance], abs=0.25 * advance)  # each stroke went down the helix
+
+
+def test_a_screw_that_walks_off_its_hole_axis_is_not_engaged_and_never_a_success(peg_board_planned):
+    """The believed screw axis (encoders through the belief grasp) leaving the hole's by more than
+    max_axis_offset ends the machine in `not_engaged`, whatever depth or torque the strokes reached."""
+    _, _, world, tasks = peg_board_planned
+    [task] = [t for t in tasks if t.task == "screw_m8_in"]
+    offset = task.machine.parameters["max_axis_offset"]  # the plan's own machine, as planned
+    ex = Executor(world, [task], HOME_Q, seed=0)
+    [outcome] = ex.run()
+    assert outcome.status == "failed" and outcome.state == "not_engaged" and outcome.verified is None
+    assert ex.status == "failed"
+    [failed] = [e for e in ex.stream.snapshot("event") if e["event"] == "not_engaged"]
+    assert failed["state"] in ("screw", "turn_on")
+    hole = world.part("plate").pose.matrix() @ world.frame_owner("plate_thread_m8")[1].matrix()
+    tip = ex.runner.belief.part_pose["screw_m8"] @ world.frame_owner("screw_m8_in_task")[1].matrix()
+    rel = np.linalg.inv(hole) @ tip
+    assert np.hypot(rel[0, 3], rel[1, 3]) > offset  # the belief the monitor read is off the axis

@@ -11,6 +11,9 @@ from skills.scenario import Scenario
 from skills.world import Pose
 
 
+KW = {"max_axis_offset": 0.005}  # the cap's 3 mm thread chamfers let it walk 3.5 mm while shallow
+
+
 def _turn(angle: float) -> Pose:
     return Pose(xyz=[0, 0, 0], wxyz=[math.cos(angle / 2), 0, 0, math.sin(angle / 2)])
 
@@ -35,7 +38,7 @@ def _screw_run(tmp_path_factory, grasp_tilt: float):
     thread.reset()
     chain += run_chain(cs.runner, [L.guarded_cartesian(frame="bolt_tip", force_threshold=3.0, max_travel=0.02)])
     assert chain[-1].ok, chain[-1]
-    res = cs.runner.run(L.screw_insert("bolt_tip", "block_hole", CAP["pitch"], CAP["engagement"]))
+    res = cs.runner.run(L.screw_insert("bolt_tip", "block_hole", CAP["pitch"], CAP["engagement"], **KW))
     return cs, thread, res
 
 

@@ -45,7 +45,10 @@ class PoseError(ApiModel):
 
 class TaskResult(ApiModel):
     task: str
-    status: str
+    status: str = Field(description="the machine's outcome: succeeded when it reached its final state")
+    verified: bool | None = Field(default=None, description="scoring: the released part's pose_error within "
+                                  "`tolerance` (assembled); null for an unscored or unfinished task")
+    tolerance: PoseError | None = Field(default=None, description="the acceptance pose_error was checked against")
     attempts: list[dict[str, Any]]
     composed_skill: str
     state: str | None
