@@ -308,7 +308,10 @@ def _classify(obj, shape, subname: str):
 
 
 def _apply(obj, prim) -> None:
-    """Store a primitive's attributes and the frame pose the rules give, with AlignZ and Offset applied."""
+    """Store a primitive's attributes and the frame pose the rules give, with OpenEnd, AlignZ and Offset applied."""
+    open_end = getattr(obj, "OpenEnd", "")
+    if open_end and prim.open_end_rule == "default":  # the geometry left it open; the task decided
+        prim = geometry.open_at(prim, open_end)
     pose = FreeCAD.Placement(prim.pose)
     align = FreeCAD.Vector(obj.AlignZ)
     if align.Length > 1e-9:
@@ -327,6 +330,20 @@ def _apply(obj, prim) -> None:
 def _update_placement(obj) -> None:
     if obj.Part is not None:
         obj.Placement = geometry.global_placement(obj.Part).multiply(FreeCAD.Placement(obj.PoseInPart))
+
+
+def set_open_end(obj, end: str) -> None:
+    """Put an axial frame at the end ("lo"/"hi") its task enters or leads with, when its geometry does not say.
+
+    The property is added only when a task needs it, so frames the geometry decides are saved as before."""
+    if getattr(obj, "OpenEnd", "") == end:
+        return
+    if not hasattr(obj, "OpenEnd"):
+        _add(obj, "App::PropertyString", "OpenEnd", "Frame", "lo or hi: the end of a through cylinder its task "
+             "enters (a hole's mouth) or leads with (a peg's tip), used when the geometry leaves it open", "",
+             read_only=True)
+    obj.OpenEnd = end
+    rebind_frame(obj)
 
 
 def rebind_frame(obj, shape=None) -> Optional[Problem]:

@@ -16,7 +16,7 @@ a frame placed on it by the rules of the paper:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import FreeCAD
@@ -50,7 +50,7 @@ class Primitive:
     axial_range: Optional[tuple] = None  # (lo, hi) along `axis` measured from `center`, mm
     end_chamfers: dict = field(default_factory=dict)  # "lo"/"hi" -> axial length of an adjacent coaxial cone
     open_end: Optional[str] = None  # "lo" or "hi": the end the frame's z points out of
-    open_end_rule: Optional[str] = None  # what decided open_end: "material", "chamfer" or "default"
+    open_end_rule: Optional[str] = None  # what decided open_end: "material", "chamfer", "default" or "task"
     fit_error: Optional[float] = None  # mm: how far a free-form face lies from the cylinder or cone it is taken for
 
     def as_dict(self) -> dict:
@@ -450,6 +450,16 @@ def _classify_axial(shape, face, subname, fit: AxialFit) -> Primitive:
         radii.append(abs((fit.apex - origin).dot(axis) - t) * math.tan(abs(semi)))
     return Primitive("cone", subname, frame_from_z(end_point, z), radii=radii, half_angle=abs(semi),
                      radius=max(radii) if max(radii) > 0 else None, **common)
+
+
+def open_at(prim: Primitive, end: str) -> Primitive:
+    """The axial primitive with its frame at end "lo" or "hi", z out of it: a through feature whose geometry
+    leaves its open end undecided ("default") gets it from its task (the mouth the peg enters, the peg's tip)."""
+    if prim.axial_range is None or end not in ("lo", "hi"):
+        raise ValueError("{} is not a cylinder or cone, or '{}' is not an end (lo, hi)".format(prim.element, end))
+    t = prim.axial_range[0] if end == "lo" else prim.axial_range[1]
+    z = -prim.axis if end == "lo" else prim.axis
+    return replace(prim, pose=frame_from_z(prim.center + prim.axis * t, z), open_end=end, open_end_rule="task")
 
 
 def could_be(shape, subname: str, primitive_type: str) -> bool:

@@ -330,6 +330,8 @@ def update_task(obj) -> Optional[str]:
             continue
         setattr(obj, key, value)
     obj.Problem = ""
+    if obj.TaskType != "place":
+        _open_undecided_ends(obj)
     tf = obj.TaskFrame
     if tf is not None and tf.Part is not None:
         local = geometry.global_placement(tf.Part).Rotation.inverted().multVec(FreeCAD.Vector(obj.AssemblyDirection))
@@ -337,6 +339,23 @@ def update_task(obj) -> Optional[str]:
             tf.AlignZ = local
             fr.rebind_frame(tf)
     return None
+
+
+def _open_undecided_ends(obj) -> None:
+    """A through hole (or a plain pin) whose geometry does not say which end is open gets it from the task:
+    the hole's frame at the mouth the peg enters, z out of the hole; the peg's at its tip, z along the travel."""
+    peg_travel = FreeCAD.Vector(obj.AssemblyDirection) * (1.0 if obj.HoleOn != "moving" else -1.0)
+    hole_frame = obj.FixedFrame if obj.HoleOn != "moving" else obj.MovingFrame
+    for frame in (obj.MovingFrame, obj.FixedFrame, obj.TaskFrame):
+        if frame is None or frame.Part is None or fr.primitive_of(frame).get("type") not in ("cylinder", "cone"):
+            continue
+        side = Side(frame.Part, frame.SubElement)
+        if side.prim.open_end_rule != "default":
+            continue
+        is_hole = frame == hole_frame or (frame == obj.TaskFrame and obj.HoleOn == "moving")
+        want = (lambda end: side.outward(end).dot(peg_travel) < 0) if is_hole else (
+            lambda end: side.outward(end).dot(peg_travel) > 0)
+        fr.set_open_end(frame, "lo" if want("lo") else "hi")
 
 
 def _add_task_properties(obj, kind: str) -> None:

@@ -127,6 +127,27 @@ def test_the_through_shaft_approaches_from_outside_the_bearing(belt_drive, plan)
     assert tip_past_the_entry(app.engagement + app.prehole_offset) > 0.010  # by the overlap: 15 mm inside
 
 
+def _world(pkg, frame_name):
+    frame = pkg.frame(frame_name)
+    return pose_matrix(pkg.part(frame.part).placement) @ pose_matrix(frame.pose)
+
+
+@pytest.mark.parametrize("task_name", ["insert_bearing", "insert_idler_pin", "insert_shaft"])
+def test_a_through_holes_frame_is_at_the_mouth_the_part_enters_z_out_of_the_hole(belt_drive, task_name):
+    """The bearing goes into the panel from the front: its hole frame on the panel's front face, z out of the hole
+    (against the insertion), and the task frame at the bearing's tip, z along the insertion."""
+    pkg, meshes = belt_drive
+    task = pkg.task(task_name)
+    d = np.asarray(task.assembly_direction)
+    hole, tip = _world(pkg, task.fixed_frame), _world(pkg, task.task_frame)
+    entry_face, _ = _extent_along(meshes[task.fixed_part], pose_matrix(pkg.part(task.fixed_part).placement), d)
+    assert hole[:3, 3] @ d == pytest.approx(entry_face, abs=1e-6)  # on the face the part comes from
+    assert hole[:3, 2] == pytest.approx(-d, abs=1e-9)
+    assert tip[:3, 2] == pytest.approx(d, abs=1e-9)
+    _, moving_lead = _extent_along(meshes[task.moving_part], pose_matrix(pkg.part(task.moving_part).placement), d)
+    assert moving_lead - tip[:3, 3] @ d == pytest.approx(task.parameters.peg_chamfer, abs=1e-6)  # tip, below its chamfer
+
+
 def test_only_the_motor_needs_holding(plan):
     s = plan.stability
     assert s.needs_holding == ["motor"] and all(step.unsupported == [] for step in s.steps)

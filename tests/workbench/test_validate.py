@@ -33,6 +33,10 @@ def test_a_pin_in_a_through_hole_goes_in_from_the_side_it_sticks_out(fc, pinned)
     pin.Placement = fc.App.Placement(fc.V(0, 0, -14), fc.App.Rotation())  # now it sticks out below
     doc.recompute()
     assert tuple(task.AssemblyDirection) == pytest.approx((0, 0, 1))
+    # neither end of the plain through hole is chamfered: the task puts its frame at the mouth the pin enters,
+    # the plate's bottom face, z out of the hole (down)
+    mouth = task.FixedFrame.PoseInPart
+    assert (mouth.Base.z, *mouth.Rotation.multVec(fc.V(0, 0, 1))) == pytest.approx((0.0, 0.0, 0.0, -1.0))
 
 
 def test_validate_reports_each_problem(fc, pinned):
