@@ -55,3 +55,12 @@ def test_the_little_rotor_goes_in_under_the_draw_that_jammed_it():
     assert rec.sampled["parts"]["small_rotor"]["dy_m"] == pytest.approx(-5.85e-4, abs=1e-6)  # the failing draw
     assert task.status == "succeeded" and [a.ok for a in task.attempts] == [True]  # first attempt, no recovery
     assert task.pose_error.position_m < 1e-4  # at its CAD seat, to the contact's compliance
+
+
+def test_the_nominal_lid_is_placed_where_the_arm_was_sent():
+    """A Place has no chamfer to centre it (2 mm clearance over the rotor tops): the lid lands where the stand-off move
+    left it. That move once ended at its generic 0.5 mm 'reached' tolerance, and the lid lay 0.5 mm off."""
+    rec = run_trial(TrialInput(index=0, kind="plan", seed=0, perturbation=Perturbation(),
+                               params={"assembly": "compressor", "tasks": ["place_lid"], "localise": False}))
+    [task] = rec.tasks
+    assert task.status == "succeeded" and task.pose_error.position_m < 1.5e-4
