@@ -96,11 +96,12 @@ class PlanList(ApiModel):
     total: int = Field(ge=0)
 
 
-def plan_links(row: Any) -> dict[str, str]:
+def plan_links(row: Any, tasks: list[str] | None = None) -> dict[str, str]:
+    """The plan's links; `tasks` (its entries' tasks, which are its sequence) spares reading the whole plan."""
     base = f"/v1/plans/{row.id}"
     links = {"self": base, "assembly": f"/v1/assemblies/{row.assembly_id}"}
-    for entry in row.plan.get("entries", []):
-        links[f"skill:{entry['task']}"] = f"{base}/skills/{entry['task']}"
+    for task in tasks if tasks is not None else [e["task"] for e in row.plan.get("entries", [])]:
+        links[f"skill:{task}"] = f"{base}/skills/{task}"
     return links
 
 
@@ -110,5 +111,6 @@ def plan_resource(row: Any) -> dict[str, Any]:
 
 
 def plan_summary(row: Any) -> dict[str, Any]:
-    return {"id": row.id, "created_at": row.created_at, "sequence": row.plan.get("sequence", []),
-            "links": plan_links(row)}
+    """A plan's list entry from a row of `id`, `assembly_id`, `created_at` and `sequence` (the plan's, or None)."""
+    sequence = list(row.sequence or [])
+    return {"id": row.id, "created_at": row.created_at, "sequence": sequence, "links": plan_links(row, sequence)}

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from skills.atomic.library import FORCE_GAINS
 from skills.contact import ContactModel, ContactParams, compiled
 from skills.contact import testbed as tb
 from skills.contact.oversize import push_oversize_peg
@@ -19,7 +20,7 @@ from .conftest import AWAY
 from .insertion import TABLE_II
 
 PATHS = [False, True] if compiled.module() is not None else [False]
-STEP_TRAVEL = 1e-3 * 33.5 * 1e-3  # m: one 1 ms step of cylinder_insert's free travel (gain 1e-3 m/(N s), 33.5 N)
+STEP_TRAVEL = FORCE_GAINS[2] * 33.5 * 1e-3  # m: one 1 ms step of cylinder_insert's free travel under 33.5 N
 
 
 def oversize_model(package, oversize: float, compiled_path: bool, mu: float = 0.15, part: str = "big_rotor"):
@@ -93,9 +94,10 @@ def test_the_depth_reached_falls_off_with_the_interference_and_stays_under_1_mm(
     sweep = [1e-4, 5e-5, 0.0, -1e-5, -2e-5, -5e-5, -1e-4, -2e-4, -5e-4]  # clearance, m
     runs = [push_oversize_peg(oversize=-c, force=force, seconds=1.5) for c in sweep]
     depths = [r.depth_mm for r in runs]
+    free_speed = FORCE_GAINS[2] * abs(force)  # the admittance law's speed with no contact resisting, m/s
     for c, r in zip(sweep, runs):
-        if c >= 0:
-            assert r.depth_mm > 40 and r.final_speed > 0.03, r  # sliding in at the free speed, 33 mm/s
+        if c >= 0:  # sliding in at the free speed for most of the 1.5 s
+            assert r.depth_mm > 0.8 * free_speed * 1.5e3 and r.final_speed > 0.9 * free_speed, r
         else:
             assert r.depth_mm < 1.0 and abs(r.final_speed) < 1e-9, r  # stalled within 1 mm of the mouth
             assert r.max_lateral_force_n < 1e-9 * r.press_fit_squeeze_n

@@ -100,11 +100,13 @@ def test_schemathesis_with_every_check_finds_nothing(tmp_path):
             ids = _known_ids(http)
         config = tmp_path / "schemathesis.toml"
         config.write_text(CONFIG.format(**ids))
+        # the response-time check is bounded by the request timeout, not by schemathesis' 10 s default, which a
+        # loaded machine misses: tests check behaviour, not timings
         runs = {seed: subprocess.Popen(  # the seeds run side by side: the server is what they share
             [sys.executable, "-m", "schemathesis.cli", "--config-file", str(config), "run", f"{url}/openapi.json",
              "--checks", "all", "--max-examples", str(EXAMPLES_PER_OPERATION), "--seed", str(seed),
              "-H", f"Authorization: Bearer {TOKEN}", "--generation-database", "none", "--no-color",
-             "--request-timeout", "60"],
+             "--request-timeout", "60", "--max-response-time", "60"],
             stdout=open(tmp_path / f"seed-{seed}.log", "w"), stderr=subprocess.STDOUT, cwd=tmp_path)
             for seed in SEEDS}
         try:

@@ -199,3 +199,17 @@ def test_precedence_events_report_a_cycle(client, stack):
     event, problem = _events(client.get(assembly["links"]["precedence_graph"] + "/events").text)[-1]
     assert event == "problem" and problem["status"] == 422 and problem["type"].endswith("/precedence-cycle")
     assert set(problem["tasks"]) == {"insert_peg", "place_plate"}
+
+
+def test_the_plan_list_summarises_each_plan_from_its_sequence(client, stack):
+    """The list reads only each plan's id, time and sequence (on SQLite and PostgreSQL), and links every task's
+    skill as the plan itself does."""
+    aid = client.post("/v1/assemblies", content=stack.zip(), headers={"content-type": "application/zip"}).json()["id"]
+    made = [client.post(f"/v1/assemblies/{aid}/plans").json() for _ in range(2)]
+    listed = client.get(f"/v1/assemblies/{aid}/plans")
+    assert listed.status_code == 200
+    body = listed.json()
+    assert body["total"] == 2 and [p["id"] for p in body["items"]] == [p["id"] for p in made]
+    for item, plan in zip(body["items"], made):
+        assert item["sequence"] == plan["plan"]["sequence"] and len(item["sequence"]) > 0
+        assert item["links"] == plan["links"]

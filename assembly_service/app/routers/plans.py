@@ -45,8 +45,10 @@ def create_plan(response: Response, request: PlanRequest = Body(PlanRequest()),
 @router.get("/v1/assemblies/{assembly_id}/plans", response_model=PlanList, responses=responses(401, 404, 422, 500),
             summary="The plans made for this assembly, oldest first")
 def list_plans(row: AssemblyRow = Depends(get_assembly_row), session: Session = Depends(get_session)) -> dict:
-    rows = session.scalars(select(PlanRow).where(PlanRow.assembly_id == row.id)
-                           .order_by(PlanRow.created_at, PlanRow.id)).all()
+    # only the columns a summary shows: the stored plans are large, and parsing each of them made the list slow
+    rows = session.execute(select(PlanRow.id, PlanRow.assembly_id, PlanRow.created_at,
+                                  PlanRow.plan["sequence"].label("sequence"))
+                           .where(PlanRow.assembly_id == row.id).order_by(PlanRow.created_at, PlanRow.id)).all()
     return {"items": [plan_summary(r) for r in rows], "total": len(rows)}
 
 
