@@ -49,3 +49,17 @@ def rebuild(pkg: AssemblyPackage, **changes: Any) -> AssemblyPackage:
     doc = pkg.model_dump(mode="json")
     doc.update(changes)
     return AssemblyPackage.model_validate(doc)
+
+
+def tag_under_bridge() -> tuple[AssemblyPackage, dict[str, trimesh.Trimesh]]:
+    """A tag annotated as going onto the plate, but it sits under the bridge that the plate rests on: by the
+    blocking relations the tag goes in before the bridge, and the bridge before the plate (a subassembly)."""
+    base, base_mesh = box_part("base", (-0.1, -0.1, -0.01), (0.1, 0.1, 0.0), fixed=True)
+    tag, tag_mesh = box_part("tag", (-0.01, -0.01, 0.0), (0.01, 0.01, 0.01))
+    bridge, bridge_mesh = box_part("bridge", (-0.03, -0.03, 0.015), (0.06, 0.03, 0.02))
+    plate, plate_mesh = box_part("plate", (0.03, -0.03, 0.02), (0.06, 0.03, 0.03))
+    tasks, frames = zip(place_task("place_bridge", "bridge", "base", (0.0, 0.0, -1.0)),
+                        place_task("place_plate", "plate", "bridge", (0.0, 0.0, -1.0)),
+                        place_task("place_tag", "tag", "plate", (0.0, 0.0, -1.0)))
+    pkg = package("tagged", [base, tag, bridge, plate], tasks, [f for fs in frames for f in fs])
+    return pkg, {"base": base_mesh, "tag": tag_mesh, "bridge": bridge_mesh, "plate": plate_mesh}

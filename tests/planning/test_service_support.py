@@ -7,7 +7,7 @@ from fastapi.testclient import TestClient
 from assembly_service.app import create_app
 from assembly_service.db.models import AssemblyRow
 from assembly_service.settings import Settings
-from tests.planning.builders import box_part, package, place_task
+from tests.planning.builders import box_part, package, place_task, tag_under_bridge
 from tests.service.packages import Package, stl, upload
 
 
@@ -24,15 +24,7 @@ def client(tmp_path):
 
 
 def test_a_task_needing_a_subassembly_is_a_422_naming_both_parts(client):
-    base, base_mesh = box_part("base", (-0.1, -0.1, -0.01), (0.1, 0.1, 0.0), fixed=True)
-    tag, tag_mesh = box_part("tag", (-0.01, -0.01, 0.0), (0.01, 0.01, 0.01))
-    bridge, bridge_mesh = box_part("bridge", (-0.03, -0.03, 0.015), (0.06, 0.03, 0.02))
-    plate, plate_mesh = box_part("plate", (0.03, -0.03, 0.02), (0.06, 0.03, 0.03))
-    tasks, frames = zip(place_task("place_bridge", "bridge", "base", (0.0, 0.0, -1.0)),
-                        place_task("place_plate", "plate", "bridge", (0.0, 0.0, -1.0)),
-                        place_task("place_tag", "tag", "plate", (0.0, 0.0, -1.0)))
-    pkg = package("tagged", [base, tag, bridge, plate], tasks, [f for fs in frames for f in fs])
-    meshes = {"base": base_mesh, "tag": tag_mesh, "bridge": bridge_mesh, "plate": plate_mesh}
+    pkg, meshes = tag_under_bridge()
     assembly = upload(client, _as_upload(pkg, meshes)).json()
     for resp in (client.get(assembly["links"]["precedence_graph"]), client.post(assembly["links"]["plans"])):
         assert resp.status_code == 422 and resp.headers["content-type"].startswith("application/problem+json")

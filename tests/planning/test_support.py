@@ -5,7 +5,7 @@ import pytest
 import trimesh
 
 from assembly_service.planning import BlockedTaskError, SubassemblyError, precedence_graph
-from tests.planning.builders import IDENTITY, box_part, frame, package, place_task
+from tests.planning.builders import IDENTITY, box_part, frame, package, place_task, tag_under_bridge
 
 
 def _mesh_part(name: str, mesh: trimesh.Trimesh, *, fixed: bool = False) -> dict:
@@ -40,18 +40,9 @@ def test_a_block_against_a_plate_needs_the_plate_first_though_nothing_blocks():
 
 
 def test_a_task_that_needs_a_subassembly_is_refused_naming_both_parts():
-    # A tag annotated as going onto the plate, but it sits under the bridge that the plate rests on: by the
-    # blocking relations the tag goes in before the bridge, and the bridge before the plate.
-    base, base_mesh = box_part("base", (-0.1, -0.1, -0.01), (0.1, 0.1, 0.0), fixed=True)
-    tag, tag_mesh = box_part("tag", (-0.01, -0.01, 0.0), (0.01, 0.01, 0.01))
-    bridge, bridge_mesh = box_part("bridge", (-0.03, -0.03, 0.015), (0.06, 0.03, 0.02))
-    plate, plate_mesh = box_part("plate", (0.03, -0.03, 0.02), (0.06, 0.03, 0.03))
-    tasks, frames = zip(place_task("place_bridge", "bridge", "base", (0.0, 0.0, -1.0)),
-                        place_task("place_plate", "plate", "bridge", (0.0, 0.0, -1.0)),
-                        place_task("place_tag", "tag", "plate", (0.0, 0.0, -1.0)))
-    pkg = package("tagged", [base, tag, bridge, plate], tasks, [f for fs in frames for f in fs])
+    pkg, meshes = tag_under_bridge()
     with pytest.raises(SubassemblyError) as info:
-        precedence_graph(pkg, {"base": base_mesh, "tag": tag_mesh, "bridge": bridge_mesh, "plate": plate_mesh})
+        precedence_graph(pkg, meshes)
     err = info.value
     assert err.parts == ["tag", "plate"] and err.task == "place_tag" and err.fixed_task == "place_plate"
     assert err.tasks == ["place_tag", "place_bridge", "place_plate"]
