@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Iterator
 
 from assembly_service.app.local_server import free_port, wait_healthy
+from tests.service.serve import stop
 
 START_TIMEOUT_S = 120.0
 
@@ -38,12 +39,7 @@ def arbench_serve(data_dir: Path, **env: str) -> Iterator[str]:
             raise RuntimeError(f"arbench serve exited {proc.returncode}: {(data_dir / 'serve.log').read_text()[-3000:]}")
         yield url
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop(proc)
         log.close()
 
 
