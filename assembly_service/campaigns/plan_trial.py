@@ -54,10 +54,10 @@ def _presentation_mm(sampled: dict[str, Any], parts: set[str]) -> float:
 
 def localise_presented(ex: Executor, parts: list[str]) -> None:
     """The cell's vision step before the run: the camera (its own noise) locates each part on its presentation,
-    and the estimate becomes the belief the grasps resolve against (never the simulator's truth)."""
+    the mean of a few views, as a re-localisation does, and the estimate becomes the belief the grasps resolve
+    against (never the simulator's truth)."""
     for part in dict.fromkeys(parts):
-        T = ex.runner.locate(part)
-        ex.stream.event(0.0, None, None, "localised", {"part": part, "xyz": [round(float(v), 7) for v in T[:3, 3]]})
+        ex.relocalise(part)
 
 
 def _task_samples(samples: list[dict], task: str) -> list[dict]:
@@ -107,6 +107,7 @@ def run_plan_trial(trial: TrialInput) -> TrialRecord:
         tasks.append(TaskRecord(task=outcome.task, status=status, event=event, duration_s=outcome.duration_s or 0.0,
                                 peak_force_n=peak, attempts=attempts,
                                 pose_error=PoseError(position_m=pe["position_m"], angle_rad=pe["angle_rad"]) if pe else None,
+                                verified=outcome.verified,
                                 trace=_trace(mine, outcome.setpoint_n) if status == "failed" else None))
     moved = {t.moving_part for t in to_run}
     sampled = ex.cs.truth.sampled

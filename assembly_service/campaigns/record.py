@@ -45,6 +45,8 @@ class TaskRecord(_Strict):
     duration_s: float = Field(0.0, ge=0, description="simulated time of the task")
     peak_force_n: float = Field(0.0, ge=0, description="largest |F| measured during the task")
     pose_error: PoseError | None = None
+    verified: bool | None = Field(None, description="pose_error within the task's tolerance; None: not scored "
+                                                    "(older records, or a task that never released its part)")
     attempts: list[Attempt] = []
     trace: ForceTrace | None = Field(None, description="kept for failures only")
 

@@ -7,6 +7,8 @@ from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from assembly_service.campaigns.record import TrialRecord
 from assembly_service.campaigns.report import capture_range, fifty_percent_size, plot_capture_range, write_report
 from assembly_service.campaigns.runner import run_campaign
@@ -37,7 +39,29 @@ def figures(records: list[TrialRecord], perturbation: Perturbation) -> dict[str,
             "wilson95_low": r["wilson95_low"], "wilson95_high": r["wilson95_high"],
             "by_event": count_events(rec.event for rec in records),
             "perturbation": perturbation.model_dump(exclude_defaults=False),
-            "attempts_per_run": sum(rec.attempts for rec in records) / max(1, len(records))}
+            "attempts_per_run": sum(rec.attempts for rec in records) / max(1, len(records)),
+            "verified": verified_figures(records), "pose_error_mm": pose_error_figures(records)}
+
+
+def verified_figures(records: list[TrialRecord]) -> dict[str, Any]:
+    """Runs whose every scored part ended within its acceptance tolerance (the executor's `verified`): stricter
+    than success, which is the machines' own outcome (seated, set down); records without `verified` are left out."""
+    scored = [rec for rec in records if rec.success and all(t.verified is not None for t in rec.tasks)]
+    r = rate(all(t.verified for t in rec.tasks) for rec in scored)
+    return {"runs": r["n"], "verified": r["successes"], "rate": r["success_rate"], "wilson95_low": r["wilson95_low"],
+            "by_task": {task: sum(1 for rec in scored for t in rec.tasks if t.task == task and t.verified)
+                        for task in dict.fromkeys(t.task for rec in scored for t in rec.tasks)}}
+
+
+def pose_error_figures(records: list[TrialRecord]) -> dict[str, dict[str, float]]:
+    """Per task, the final position error against CAD of the succeeded tasks: median, 95th percentile, max (mm)."""
+    errors: dict[str, list[float]] = {}
+    for rec in records:
+        for t in rec.tasks:
+            if t.status == "succeeded" and t.pose_error is not None:
+                errors.setdefault(t.task, []).append(t.pose_error.position_m * 1000)
+    return {task: {"median": round(float(np.median(v)), 4), "p95": round(float(np.percentile(v, 95)), 4),
+                   "max": round(max(v), 4), "n": len(v)} for task, v in errors.items()}
 
 
 def run_robustness(assembly: str, runs: int, perturbation: Perturbation, seed: int, out_dir: Path,

@@ -109,6 +109,11 @@ def _robustness(args: argparse.Namespace) -> int:
           f"(95 % Wilson lower bound {doc['wilson95_low']:.3f})")
     for event, n in doc["by_event"].items():
         print(f"  failure {event}: {n}")
+    v = doc["verified"]
+    print(f"{v['verified']}/{v['runs']} succeeded runs with every part within the acceptance tolerance "
+          f"(0.05 mm, 0.1 deg): " + ", ".join(f"{task} {n}" for task, n in v["by_task"].items()))
+    for task, e in doc["pose_error_mm"].items():
+        print(f"  {task}: position error median {e['median']:.3f} mm, 95th percentile {e['p95']:.3f} mm, max {e['max']:.3f} mm")
     if "capture_range" in doc:
         print("capture range: " + ", ".join(f"{c['size_mm']:g} mm {c['success_rate']:.2f}" for c in doc["capture_range"]))
         c50 = doc["capture_50_mm"]

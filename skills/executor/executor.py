@@ -206,7 +206,7 @@ class Executor:
             self._event("recovery", attempt=attempt + 1, kind=rec.kind, why=rec.why, composed_skill=rec.machine.name,
                         start_state=rec.start_state, locate=rec.locate)
             for part in rec.locate:
-                self._relocalise(part)
+                self.relocalise(part)
             machine, start, why, kind = rec.machine, rec.start_state, rec.why, rec.kind
         outcome.status, outcome.duration_s = "failed", round(self.sim.t - t0, 6)
         return False
@@ -283,7 +283,7 @@ class Executor:
         else:
             self._event("log", message=a.message)
 
-    def _relocalise(self, part: str, views: int = LOCATE_VIEWS) -> None:
+    def relocalise(self, part: str, views: int = LOCATE_VIEWS) -> None:
         """The camera's mean estimate of `part` over a few views becomes the belief of where it is."""
         before = self.runner.belief.part_pose[part].copy()
         views_T = [self.runner.locate(part) for _ in range(views)]

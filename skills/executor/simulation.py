@@ -50,6 +50,7 @@ def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
     from skills.robot import load_robot
     from skills.scenario import Scenario, sample_truth
     from skills.sim.cell import cell_contact_params, stiffest
+    from skills.sim.camera import CameraConfig
     from skills.sim.simulator import SimConfig
     from skills.sim.truth import build_simulator
 
@@ -57,7 +58,7 @@ def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
     robot = load_robot()
     truth = sample_truth(belief, scenario)
     params = contact_params or cell_contact_params()  # configured; the truth's may differ by the scenario
-    sim = build_simulator(robot, truth, np.asarray(home_q, dtype=float), config=SimConfig(seed=scenario.seed),
+    sim = build_simulator(robot, truth, np.asarray(home_q, dtype=float), config=SimConfig(seed=scenario.seed, camera=CameraConfig(seed=scenario.seed)),
                           contact_params=params,
                           pairs=[mate_pair(m) for m in belief.mates if m.kind != "seat"], sensor_noise=sensor_noise)
     return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief,

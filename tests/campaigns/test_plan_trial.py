@@ -21,6 +21,7 @@ def test_the_lid_is_placed_under_a_presentation_error(lid_record):
     [task] = lid_record.tasks
     assert task.task == "place_lid" and task.status == "succeeded" and task.attempts[0].ok
     assert task.pose_error.position_m < 2e-3 and task.peak_force_n > 5.0  # it was set down on the housing
+    assert task.verified == (task.pose_error.position_m <= 5e-5 and task.pose_error.angle_rad <= 1.7453e-3)
     lid = lid_record.sampled["parts"]["lid"]
     # the size is the lateral presentation error of the parts the trial moved: here the lid's
     assert lid_record.perturbation_size_mm == pytest.approx((lid["dx_m"] ** 2 + lid["dy_m"] ** 2) ** 0.5 * 1000)
@@ -42,6 +43,11 @@ def test_robustness_specs_and_figures(lid_record):
     assert (doc["runs"], doc["successes"], doc["success_rate"]) == (2, 1, 0.5)
     assert doc["by_event"] == {"insertion_failed": 1} and doc["perturbation"]["mu_scale"] == 0.3
     assert 0 < doc["wilson95_low"] < 0.5
+    # verification counts the succeeded runs whose parts all ended within tolerance; the pose errors, every
+    # succeeded task (the failed copy kept its task)
+    assert doc["verified"]["runs"] == 1 and doc["verified"]["verified"] == int(lid_record.tasks[0].verified)
+    lid = doc["pose_error_mm"]["place_lid"]
+    assert lid["n"] == 2 and lid["max"] == pytest.approx(lid_record.tasks[0].pose_error.position_m * 1000, abs=1e-4)
 
 
 def test_the_little_rotor_goes_in_under_the_draw_that_jammed_it():

@@ -113,3 +113,17 @@ def test_the_simulator_holds_the_truth_its_bias_and_its_slip(world):
 def test_planar_offset_is_a_turn_about_z():
     T = planar_offset(0.001, -0.002, math.pi / 2)
     assert np.allclose(T[:3, 3], [0.001, -0.002, 0]) and np.allclose(T[:3, 0], [0, 1, 0])
+
+
+def test_the_cells_camera_draws_its_noise_from_the_scenario_seed(world):
+    """A campaign's trials differ in their camera noise as in everything else (a camera seeded 0 in every trial
+    put every trial's lid the same 0.094 mm off)."""
+    from skills.executor.simulation import build_sim
+
+    def first_view(seed):
+        cs = build_sim(world, compressor_cell(with_pairs=False).home_q, scenario=Scenario(seed=seed))
+        return cs.sim.camera.observe("lid")[:3, 3] - cs.truth.world.part("lid").pose.matrix()[:3, 3]
+
+    a, b, c = first_view(1), first_view(1), first_view(2)
+    assert np.array_equal(a, b) and not np.allclose(a, c)
+    assert 0 < np.linalg.norm(a) < 5 * 2e-4 * 3 ** 0.5  # the camera's own noise, 0.2 mm per axis
