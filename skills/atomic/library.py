@@ -202,13 +202,18 @@ def close_gripper(**kw) -> AtomicSkillSpec:
     return gripper(True, **kw)
 
 
+# The turn is an open-loop twist: at weight 1 the QP's q̇ regularisation (c = 1e-3) buys a slower wrist with
+# mm/s of lateral TCP velocity (2 rad/s spread over joints 1-6 walked a screw 1.8 mm off its axis in 0.25 s)
+TURN_WEIGHT = 1e4
+
+
 def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: float, turn_rate: float = 2.0,
                  axial_force: float = -10.0, reverse_turns: float = 1.5, final_torque: float = 3.0,
                  cross_thread_torque: float = 0.5, depth_tolerance: float = 5e-4, gains: list[float] | None = None,
                  safety_force: float = 100.0, safety_torque: float = 10.0, timeout: float = 30.0,
                  stroke_angle: float | None = None, find_start: bool = True,
                  max_axis_offset: float = 1e-3, max_tilt: float = math.radians(5.0),
-                 name: str | None = None) -> AtomicSkillSpec:
+                 turn_weight: float = TURN_WEIGHT, name: str | None = None) -> AtomicSkillSpec:
     """Find the thread start by a reverse turn (the engagement drop of about a pitch), then turn in at
     `turn_rate` rad/s with the axial velocity following the pitch and a light axial force. Success only
     with the believed advance (encoders through the belief grasp) at the engagement length below the mouth of
@@ -216,7 +221,8 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
     there; a torque spike short of it is no success. Cross-thread
     if |τ_z| passes `cross_thread_torque` before that depth; `not_engaged` if the screw's believed axis
     leaves the hole's by more than `max_axis_offset` m or tilts from it by more than `max_tilt` rad (a screw
-    in its thread cannot: it has walked out of it).
+    in its thread cannot: it has walked out of it). `turn_weight` weighs the turn's twist against the
+    CLIK's joint-velocity regularisation (see TURN_WEIGHT).
 
     A ratchet (a wrist that turns less than the screw must): with `stroke_angle` (rad) the reverse turn
     ends with `search_stroke_done` and the turn-in with `stroke_done` after that angle (the machine
@@ -234,14 +240,14 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
         {"event": "search_stroke_done", "outcome": "success", "type": "timeout", "duration": "$stroke_time"}]
     find_phases = [
             {"name": "find_thread_start",
-             "constraints": [{"name": "reverse_turn", "kind": "velocity_equality", "output": twist,
+             "constraints": [{"name": "reverse_turn", "kind": "velocity_equality", "weight": turn_weight, "output": twist,
                               "admittance": admit([0.0, 0.0, 0.0, 0.0, 0.0, "$reverse_rate"])}],
              "monitors": [{"event": "next", "outcome": "success", "type": "drop_detected", "frame": frame,
                            "threshold": "$drop", "duration": 0.5},
                           {"event": "thread_start_not_found", "outcome": "failure", "type": "timeout",
                            "duration": "$find_time"}, *search_monitors]},
             {"name": "seat_on_thread",  # let the drop finish before turning in (else the start is missed)
-             "constraints": [{"name": "settle", "kind": "velocity_equality", "output": twist,
+             "constraints": [{"name": "settle", "kind": "velocity_equality", "weight": turn_weight, "output": twist,
                               "admittance": admit([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])}],
              "monitors": [{"event": "next", "outcome": "success", "type": "force_above", "frame": frame,
                            "threshold": "$seated_force"}]},
@@ -257,7 +263,7 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                     "max_tilt": max_tilt},
         phases=[*find_phases,
             {"name": "turn_in",
-             "constraints": [{"name": "turn", "kind": "velocity_equality", "output": twist,
+             "constraints": [{"name": "turn", "kind": "velocity_equality", "weight": turn_weight, "output": twist,
                               "admittance": admit([0.0, 0.0, "$advance", 0.0, 0.0, "$turn_rate"])}],
              "monitors": [{"event": "engaged", "outcome": "success", "type": "depth_reached", "frame": frame,
                            "goal": hole, "threshold": "$success_depth"},

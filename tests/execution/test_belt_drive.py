@@ -73,3 +73,102 @@ def test_the_pin_goes_through_its_panel_and_the_spacer_onto_the_pin(belt_drive_p
     # 35 mm further than the engagement: bound to the engagement, the pin would have stopped 35 mm out
     prm = pkg.task("insert_idler_pin").parameters
     assert prm.travel - prm.insertion_length > 0.03
+
+
+def _axis_errors(ex, world, pkg, task) -> tuple[float, float, float]:
+    """The released part against its CAD pose in its fixed part's frame (simulated truth): the position error
+    along the mate's axis and across it (m), and the tilt of the axis (rad)."""
+    rel = np.linalg.inv(ex.sim.part_pose[task.fixed_part]) @ ex.sim.part_pose[task.moving_part]
+    want = task.assembled.matrix()
+    _, local = world.frame_owner(pkg.task(task.task).moving_frame)
+    axis_local = local.matrix()[:3, 2]
+    axis = want[:3, :3] @ axis_local
+    d = rel[:3, 3] - want[:3, 3]
+    along = float(d @ axis)
+    tilt = float(np.arccos(np.clip((rel[:3, :3] @ axis_local) @ axis, -1.0, 1.0)))
+    return along, float(np.linalg.norm(d - along * axis)), tilt
+
+
+def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the_bearing(belt_drive_planned):
+    """The bearing goes through the right panel from the front (its flange on the panel's face), the shaft
+    through it from behind, the end cap over its rear end: each seated at its setpoint, at its CAD pose to
+    the seat's compliance (the measured errors are in docs/README-execution.md)."""
+    from assembly_service.execution.tasks import HOME_Q
+    from skills.executor import Executor
+    from skills.sim.cell import ROTOR_SEAT_STIFFNESS
+
+    pkg, _, world, tasks = belt_drive_planned
+    names = ("place_panel_right", "insert_bearing", "insert_shaft", "insert_end_cap")
+    run = [t for t in tasks if t.task in names]
+    assert [t.task for t in run] == list(names)  # the plan's order
+    ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
+    scored = {}
+    score = ex._score
+
+    def keep(task, outcome):  # each part's errors when it was released (later tasks may push on it)
+        score(task, outcome)
+        scored[task.task] = _axis_errors(ex, world, pkg, task)
+    ex._score = keep
+    outcomes = {o.task: o for o in ex.run()}
+    assert [outcomes[n].status for n in names] == ["succeeded"] * 4 and ex.status == "succeeded"
+    for name in ("insert_bearing", "insert_end_cap"):
+        o, prm = outcomes[name], pkg.task(name).parameters
+        assert o.attempts[-1]["end_state"] == "done" and len(o.attempts) == 1
+        assert abs(o.final_axial_force_n - o.setpoint_n) <= 0.1 * abs(o.setpoint_n)  # pressed at its setpoint
+        along, across, tilt = scored[name]
+        # steel on aluminium: the seat gives |F| / k under the setpoint (the part is released pressed)
+        assert abs(along) <= abs(o.setpoint_n) / ROTOR_SEAT_STIFFNESS + 1e-5, (name, along)
+        # across the axis: within the radial clearance plus what the bore's wall gives (measured 0.060 / 0.034 mm)
+        assert across <= prm.clearance / 2 + 0.05e-3, (name, across)
+        # the tilt a body of the fit's clearance can take over its engaged length, and the walls' give
+        # (measured 0.195 / 0.253 deg against 0.29 / 0.19 deg of the clearance alone)
+        assert tilt <= np.arctan(prm.clearance / prm.insertion_length) + np.radians(0.1), (name, np.degrees(tilt))
+        assert o.pose_error["position_m"] == pytest.approx(np.hypot(along, across), abs=1e-9)
+    # the end cap went over the seated bearing, not a misplaced one: within the acceptance's 0.05 mm
+    assert outcomes["insert_end_cap"].pose_error["position_m"] < 0.05e-3
+    assert outcomes["insert_bearing"].pose_error["position_m"] < 0.075e-3
+
+
+def test_the_nut_turns_on_along_the_pin_without_walking_off_its_axis(belt_drive_planned):
+    """Two re-grasp strokes of the nut on the idler pin's thread (hole on the moving part): each stroke advances
+    the nut by the pitch's share of the stroke angle, and the nut stays on the pin's axis within the thread's
+    fit. (At the turn's old weight 1 the CLIK spread the 2 rad/s over the arm and the nut walked 1.8 mm off in
+    0.25 s: not_engaged.)"""
+    import dataclasses
+
+    from assembly_service.execution.tasks import HOME_Q
+    from skills.executor import Executor
+
+    pkg, _, world, tasks = belt_drive_planned
+    run = [t for t in tasks if t.task in ("place_panel_right", "insert_idler_pin", "screw_nut")]
+    nut = run[-1]
+    run[-1] = dataclasses.replace(nut, machine=nut.machine.bind({"max_strokes": 2}))
+    ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
+    outcomes = ex.run()
+    assert [o.status for o in outcomes[:2]] == ["succeeded"] * 2
+    assert outcomes[2].state == "too_many_strokes"  # the loop's counter, not a failure of the thread
+    events = ex.stream.snapshot("event")
+    strokes = [e for e in events if e["task"] == "screw_nut" and e["state"] in ("screw", "turn_on")
+               and e["event"] == "stroke_done"]
+    assert len(strokes) == 3
+    samples = ex.stream.snapshot("sample")
+    [thread] = [m for m in world.mates if m.kind == "thread"]
+    pin_axis = world.frame_owner(thread.fixed_frame)[1].matrix()
+    positions = []
+    for e in strokes:
+        s = [r for r in samples if r["t"] <= e["t"]][-1]
+        T_pin = _matrix(s["parts"]["idler_pin"]) @ pin_axis
+        p = (np.linalg.inv(T_pin) @ np.append(s["parts"]["nut"]["xyz"], 1.0))[:3]
+        positions.append(p)
+        # on the pin's axis: the thread's 0.1 mm radial fit and the bore's give at a turn of engagement
+        # (measured 0.18 mm at most; the walk at the old weight was 1.8 mm)
+        assert np.hypot(p[0], p[1]) < 0.25e-3
+    advance = nut.machine.parameters["stroke_angle"] / (2 * np.pi) * thread.pitch
+    z = [p[2] for p in positions]
+    assert np.diff(z) == pytest.approx([-advance, -advance], abs=0.25 * advance)  # down the pin along the helix
+
+
+def _matrix(pose: dict) -> np.ndarray:
+    from skills.world import Pose
+
+    return Pose(xyz=pose["xyz"], wxyz=pose["wxyz"]).matrix()

@@ -85,10 +85,15 @@ def test_the_screw_machine_ratchets_inside_joint_7s_range_and_counts_its_strokes
 
 def test_a_screw_that_walks_off_its_hole_axis_is_not_engaged_and_never_a_success(peg_board_planned):
     """The believed screw axis (encoders through the belief grasp) leaving the hole's by more than
-    max_axis_offset ends the machine in `not_engaged`, whatever depth or torque the strokes reached."""
+    max_axis_offset ends the machine in `not_engaged`, whatever depth or torque the strokes reached. The walk
+    is made: the turn at weight 1 (the CLIK's q̇ regularisation then buys mm/s of lateral drift, see
+    skills.atomic.library.TURN_WEIGHT), which walked the planned screw off its axis before the weight."""
     _, _, world, tasks = peg_board_planned
     [task] = [t for t in tasks if t.task == "screw_m8_in"]
     offset = task.machine.parameters["max_axis_offset"]  # the plan's own machine, as planned
+    states = [s.model_copy(update={"parameters": {**s.parameters, "turn_weight": 1.0}}) if s.skill == "screw_insert"
+              else s for s in task.machine.states]
+    task = dataclasses.replace(task, machine=task.machine.model_copy(update={"states": states}))
     ex = Executor(world, [task], HOME_Q, seed=0)
     [outcome] = ex.run()
     assert outcome.status == "failed" and outcome.state == "not_engaged" and outcome.verified is None
