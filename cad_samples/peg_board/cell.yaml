@@ -6,7 +6,7 @@
 schema_version: "1.1"
 name: peg_board_cell
 gravity: [0.0, 0.0, -9.80665]
-assembly_pose: {relative_to: world, xyz: [0.45, 0.0, 0.2], wxyz: [1.0, 0.0, 0.0, 0.0]}
+assembly_pose: {relative_to: world, xyz: [0.52, 0.0, 0.2], wxyz: [1.0, 0.0, 0.0, 0.0]}
 robot:
   model: kuka_lbr_iiwa_14_r820
   base: {relative_to: world, xyz: [0.0, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}

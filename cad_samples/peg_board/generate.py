@@ -64,6 +64,7 @@ def annotate(doc, plate, pegs, screw):
     core.make_grasp_frame(screw, st.plane_face(screw, SCREW["shank_length"] + SCREW["head_length"]),
                           name="screw_m8_grasp")
     shank = core.make_feature_frame(screw, st.cylinder_face(screw, SCREW["shank_d"] / 2), name="screw_m8_shank")
+    core.set_symmetry(screw, "axisymmetric", frame=shank)  # where it stops turning is the seat's, not the CAD's
     thread = core.make_feature_frame(plate, st.cylinder_face(plate, SCREW["hole_d"] / 2, (SCREW["x"], 0)),
                                      name="plate_thread_m8")
     core.make_task("screw", screw, shank.SubElement, plate, thread.SubElement, name="screw_m8_in", pitch=SCREW["pitch"])

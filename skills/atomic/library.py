@@ -213,7 +213,7 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
                  safety_force: float = 100.0, safety_torque: float = 10.0, timeout: float = 30.0,
                  stroke_angle: float | None = None, find_start: bool = True,
                  max_axis_offset: float = 1e-3, max_tilt: float = math.radians(5.0),
-                 turn_weight: float = TURN_WEIGHT, name: str | None = None) -> AtomicSkillSpec:
+                 turn_weight: float = TURN_WEIGHT, tighten: bool = False, name: str | None = None) -> AtomicSkillSpec:
     """Find the thread start by a reverse turn (the engagement drop of about a pitch), then turn in at
     `turn_rate` rad/s with the axial velocity following the pitch and a light axial force. Success only
     with the believed advance (encoders through the belief grasp) at the engagement length below the mouth of
@@ -226,7 +226,8 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
 
     A ratchet (a wrist that turns less than the screw must): with `stroke_angle` (rad) the reverse turn
     ends with `search_stroke_done` and the turn-in with `stroke_done` after that angle (the machine
-    re-grasps and goes on); a later stroke passes `find_start=False` to turn in at once.""" 
+    re-grasps and goes on); a later stroke passes `find_start=False` to turn in at once. With `tighten` the depth
+    alone is no success (no `engaged`): only `torque_reached`, the head seated and tightened at the engagement length."""
     hole = {"frame": hole_frame}
     k = list(gains or FORCE_GAINS)
     k[5] = 0.0  # the turn about the screw axis is commanded, not complied
@@ -265,8 +266,8 @@ def screw_insert(frame: str, hole_frame: str, pitch: float, engagement_length: f
             {"name": "turn_in",
              "constraints": [{"name": "turn", "kind": "velocity_equality", "weight": turn_weight, "output": twist,
                               "admittance": admit([0.0, 0.0, "$advance", 0.0, 0.0, "$turn_rate"])}],
-             "monitors": [{"event": "engaged", "outcome": "success", "type": "depth_reached", "frame": frame,
-                           "goal": hole, "threshold": "$success_depth"},
+             "monitors": [*([] if tighten else [{"event": "engaged", "outcome": "success", "type": "depth_reached",
+                                                 "frame": frame, "goal": hole, "threshold": "$success_depth"}]),
                           {"event": "cross_thread", "outcome": "failure", "type": "torque_above_before_depth",
                            "frame": frame, "goal": hole, "threshold": "$cross_thread_torque",
                            "depth": "$success_depth"},

@@ -200,8 +200,8 @@ class ContactModel:
                 peg_held = pair.peg_part == held
                 other = pair.hole_part if peg_held else pair.peg_part
                 k = self.coefficients(held, other)
-                if isinstance(pair, PegInHole):
-                    pair.contact_stiffness = k.stiffness  # a press fit's contact depth is its force over k
+                if hasattr(pair, "contact_stiffness"):  # a press fit's or a clamp's contact depth is its force over k
+                    pair.contact_stiffness = k.stiffness
                 compiled = self._kernels.get(pair.name)
                 if compiled is not None:
                     kernel, buffers, sources = compiled
@@ -211,6 +211,8 @@ class ContactModel:
                 else:
                     hits = pair.hits if hasattr(pair, "hits") else _raw_hits(pair)
                     press = _press_coefficients(k) if getattr(pair, "interference", 0.0) > 0.0 else None
+                    if getattr(pair, "clamps", False):
+                        press = ("clamp", _clamp_coefficients(k))
                     rows.append((None, other, k, hits if peg_held else _held_hole(hits), press))
             cached = self._pair_cache = (held, (rows, [row[1] for row in rows]))
         return cached[1]
@@ -376,10 +378,26 @@ def _press_coefficients(k: PairCoefficients) -> PairCoefficients:
     return PairCoefficients(k.stiffness, k.damping, k.mu, k.tangential_stiffness, 0.0)
 
 
-def _pair_batches(batches: list, hs: list, k: PairCoefficients, press: PairCoefficients | None) -> None:
-    """A pair's hits as force-law batches: its press-fit contacts (the last PRESS_POINTS, see PegInHole.hits) with
-    their own coefficients."""
-    if press is not None and hs[-1][7][1] == "press":
+CLAMP_KEYS = (("clamp_seat",), ("clamp_flank",))  # a ScrewThread's clamp contacts, by their key's second entry
+
+
+def _clamp_coefficients(k: PairCoefficients) -> PairCoefficients:
+    """A screw joint's clamp contacts: their normal force is the clamp (a state of the turn, not a penetration), so no
+    normal or tangential damper; their `scale` carries the force, so their stick springs stiffen with it."""
+    return PairCoefficients(k.stiffness, 0.0, k.mu, k.tangential_stiffness, 0.0)
+
+
+def _pair_batches(batches: list, hs: list, k: PairCoefficients, press) -> None:
+    """A pair's hits as force-law batches: its press-fit contacts (the last PRESS_POINTS, see PegInHole.hits), or a
+    thread's clamp contacts (press = ("clamp", coefficients)), with their own coefficients."""
+    if type(press) is tuple:
+        clamp = [h for h in hs if h[7][1:2] in CLAMP_KEYS]
+        if clamp:
+            batches.append(([h for h in hs if h[7][1:2] not in CLAMP_KEYS], k, True))
+            batches.append((clamp, press[1], True))
+        else:
+            batches.append((hs, k, True))
+    elif press is not None and hs[-1][7][1] == "press":
         batches.append((hs[:-PRESS_POINTS], k, True))
         batches.append((hs[-PRESS_POINTS:], press, True))
     else:

@@ -14,6 +14,12 @@ Once engaged, the flanks have an axial play (`backlash`); turning further than t
 brings the other flank to bear and pulls it in. At the engagement length the head seats on the
 top face, and tightening on clamps it: the torque rises steeply.
 
+Clamping: once the head seats, each further turn stretches the screw and squeezes the joint by a pitch, so
+the clamp force grows as F = joint_stiffness · P · (turns past snug). It is internal (the head's reaction on
+the plate and the hole thread's pull on the screw cancel axially): it loads the head seat and the upper flank
+with F each, and their friction and the helix give the tightening torque, the standard screw torque relation
+T = F (P/2π + μ r2/cos β + μ r_h) ≈ F (0.16 P + 0.58 μ d2 + μ r_h).
+
 Cross-thread: if, when the thread engages, the screw axis is tilted from the hole axis by more
 than `cross_thread_tolerance`, the threads bind: a radial squeeze that grows with the depth
 turned since engagement adds friction, so torque rises long before the engagement length.
@@ -33,6 +39,12 @@ from .raw import RawContact
 
 
 CLEAR_OF_HOLE = 5.0  # nominal diameters off the hole's axis beyond which no flank is computed (a screw on a feeder)
+THREAD_HEIGHT = 0.5413  # ISO basic thread overlap H1 = 5H/8 (H = 0.866 P), in pitches: farther off axis no flank meets
+# N/m: the default bolted joint reaches an M8's 3 N·m 30° past snug, a "hard joint" (ISO 5393); a steel M8 alone is
+# ~10x stiffer, which the 1 ms step would not resolve
+JOINT_STIFFNESS = 1.6e7
+CLAMP_DEPTH = 1e-4  # m: the clamp contacts' nominal depth (their scale makes the force; see _clamp_contacts)
+
 
 class ScrewThread:
     """A screw/threaded-hole pair: frames as for PegInHole (screw tip z out of the tip, hole mouth z out)."""
@@ -43,7 +55,7 @@ class ScrewThread:
                  nominal_diameter: float, pitch: float, engagement_length: float,
                  thread_start: float = 0.0, fit_clearance: float = 2e-4, hole_depth: float | None = None,
                  backlash: float | None = None,
-                 head_radius: float | None = None, flank_half_angle: float = math.radians(30.0),
+                 head_radius: float | None = None, joint_stiffness: float = JOINT_STIFFNESS, flank_half_angle: float = math.radians(30.0),
                  cross_thread_tolerance: float = math.radians(3.0), cross_thread_stiffness_ratio: float = 1.0,
                  screw_z_out_of_tip: bool = True, hole_z_out_of_hole: bool = True, name: str | None = None) -> None:
         self.name = name or f"{screw_part}_in_{hole_part}"
@@ -64,7 +76,11 @@ class ScrewThread:
         self.flank_half_angle = float(flank_half_angle)
         self.cross_thread_tolerance = float(cross_thread_tolerance)
         self.cross_thread_stiffness_ratio = float(cross_thread_stiffness_ratio)
-        self.head_radius = float(head_radius) if head_radius is not None else self.d
+        # the head's friction radius (d_w + d_h)/4, a hex head's bearing face d_w = 1.5 d on a d clearance hole
+        self.head_radius = float(head_radius) if head_radius is not None else 0.625 * self.d
+        self.joint_stiffness = float(joint_stiffness)
+        self.contact_stiffness = 1.0e5  # N/m, the pair's k (the contact model sets it)
+        self.clamps = True  # the contact model gives the clamp contacts their own coefficients (no dampers)
         self.backlash = float(backlash) if backlash is not None else 0.1 * self.pitch  # axial play of the flanks
         depth = float(hole_depth) if hole_depth is not None else self.engagement_length + 3.0 * self.pitch
         self._flip_screw, self._flip_hole = not screw_z_out_of_tip, not hole_z_out_of_hole
@@ -84,6 +100,7 @@ class ScrewThread:
         self._turns: float | None = None     # unwrapped tightening angle, turns
         self._m: int | None = None
         self._engaged_at: float | None = None  # tip depth at engagement
+        self._snug_turns: float | None = None  # turn count when the head first touched its seat, engaged
         self.cross_threaded = False
 
     def bind(self, world: WorldModel) -> None:
@@ -97,6 +114,16 @@ class ScrewThread:
     @property
     def engaged(self) -> bool:
         return self._engaged_at is not None
+
+    def clamp_force(self) -> float:
+        """The joint's clamp force (N): joint_stiffness · P · turns past snug (0 before the head seats)."""
+        if self._snug_turns is None or self._turns is None:
+            return 0.0
+        return self.joint_stiffness * self.pitch * max(0.0, self._turns - self._snug_turns)
+
+    def tightening_torque(self, mu: float) -> float:
+        """The standard screw torque relation at the current clamp force, T = F (0.16 P + 0.58 μ d2 + μ r_h)."""
+        return self.clamp_force() * (0.16 * self.pitch + 0.58 * mu * 2.0 * self.r_pitch + mu * self.head_radius)
 
     def flank_depth(self) -> float | None:
         """Depth of the flank under the screw tip at the current turn (m), once a pose was seen."""
@@ -112,12 +139,30 @@ class ScrewThread:
             self._turns += delta - round(delta)
         return self._turns
 
+    def _clamp_contacts(self, clamp: float, Rwh, pwh, z: float, cz: float, sz: float, mu_scale: float) -> list:
+        """Three head-seat and three upper-flank contacts carrying the clamp force F each (axially), at a nominal
+        depth CLAMP_DEPTH: their `scale` carries the force, so their stick springs stiffen with it and they slide."""
+        out = []
+        for i in range(3):
+            c, s = self._cos[i], self._sin[i]
+            head = np.array([self.head_radius * c, self.head_radius * s, 0.0])
+            out.append(RawContact(tuple((Rwh @ head + pwh).tolist()), tuple((Rwh @ np.array([0.0, 0.0, 1.0])).tolist()),
+                                  CLAMP_DEPTH, (self.name, "clamp_seat", i), f"{self.kind}:{self.name}/clamp_seat",
+                                  clamp / (3.0 * self.contact_stiffness * CLAMP_DEPTH)))
+            flank = np.array([self.r_pitch * c, self.r_pitch * s, z])
+            normal = -(np.array([0.0, 0.0, cz]) + sz * np.array([s, -c, 0.0]))  # pulls in along the helix normal
+            out.append(RawContact(tuple((Rwh @ flank + pwh).tolist()), tuple((Rwh @ normal).tolist()), CLAMP_DEPTH,
+                                  (self.name, "clamp_flank", i), f"{self.kind}:{self.name}/clamp_flank",
+                                  clamp / (3.0 * cz * self.contact_stiffness * CLAMP_DEPTH), mu_scale))
+        return out
+
     def contacts(self, T_world_screw_part: np.ndarray, T_world_hole_part: np.ndarray) -> list[RawContact]:
         out = list(self.bore.contacts(T_world_screw_part, T_world_hole_part))
         T_hole = T_world_hole_part @ self.T_hole_part_frame
         Rwh, pwh = T_hole[:3, :3], T_hole[:3, 3]
         T = invert(T_hole) @ (T_world_screw_part @ self.T_screw_part_frame)
-        if math.hypot(T[0, 3], T[1, 3]) > CLEAR_OF_HOLE * self.d:
+        off_axis = math.hypot(T[0, 3], T[1, 3])
+        if off_axis > CLEAR_OF_HOLE * self.d:
             return out  # the screw is nowhere near the hole: its threads cannot touch (the bore says the rest)
         h = -T[2, 3]  # tip depth below the mouth
         x = self._update_turns(T[:3, :3])
@@ -134,7 +179,13 @@ class ScrewThread:
             tilt = math.acos(max(-1.0, min(1.0, -T[2, 2])))
             self.cross_threaded = tilt > self.cross_thread_tolerance
         if self._engaged_at is not None and flank < -P / 2:
-            self._engaged_at, self.cross_threaded = None, False  # backed out of the thread
+            self._engaged_at, self.cross_threaded, self._snug_turns = None, False, None  # backed out of the thread
+        seat = h - self.engagement_length
+        if self._engaged_at is not None and self._snug_turns is None and seat > 0:
+            self._snug_turns = x  # the head touches its seat: from here each turn clamps
+        clamp = self.clamp_force()
+        if off_axis > THREAD_HEIGHT * P and clamp == 0.0:
+            return out  # the threads no longer overlap radially: no flank carries the screw (the bore says the rest)
 
         lam, cz, sz = self.lead_angle, math.cos(self.lead_angle), math.sin(self.lead_angle)
         scale, mu_scale = 1.0 / 3.0, 1.0 / math.cos(self.flank_half_angle)
@@ -153,6 +204,8 @@ class ScrewThread:
                 out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(normal), depth * cz,
                                       (self.name, feature, i), f"{self.kind}:{self.name}/{feature}", scale, mu_scale))
 
+        if clamp > 0.0:  # the clamp: the hole's thread pulls the screw in, its head pushes on the seat, F each
+            out.extend(self._clamp_contacts(clamp, Rwh, pwh, z, cz, sz, mu_scale))
         if h > flank:  # the screw's lower flank on the hole's: pushes it up and along the helix
             flank_contacts(h - flank, 1.0, "flank")
         elif self._engaged_at is not None and flank - h > self.backlash:  # the other flank pulls it in
@@ -164,7 +217,6 @@ class ScrewThread:
                 point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
                 out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(-er), squeeze, (self.name, "cross", i),
                                       f"{self.kind}:{self.name}/cross_thread", scale, mu_scale))
-        seat = h - self.engagement_length
         if seat > 0:
             for i in range(3):
                 point = np.array([self.head_radius * self._cos[i], self.head_radius * self._sin[i], 0.0])

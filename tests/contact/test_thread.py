@@ -102,3 +102,33 @@ def test_a_screw_far_from_its_hole_touches_no_thread(screw_world):
     near = T_hole.copy()
     near[:3, 3] += T_hole[:3, :3] @ np.array([0.0, 0.0, -0.003])  # on the axis, 3 mm in: the threads carry it
     assert any("flank" in c.source for c, _ in model.raw_contacts(near @ np.linalg.inv(thread.T_screw_part_frame)))
+
+
+def test_the_seated_head_tightens_by_the_screw_torque_relation(screw_world):
+    """Past snug each turn clamps the joint by joint_stiffness · P; the clamp is internal (the head's push on the
+    plate and the thread's pull cancel: the robot still feels only its axial set-point), and the torque resisting
+    the turn is the standard relation T = F (0.16 P + 0.58 μ d2 + μ r_h) at that clamp force F."""
+    mu = 0.15
+    thread = ScrewThread("screw", "screw_tip", "block", "block_thread", **tb.M8)
+    model = ContactModel(screw_world, ContactParams(stiffness=2e5, damping=50.0, mu=mu), [thread])
+    model.set_held("screw")
+    T0 = np.eye(4)
+    T0[2, 3] = 0.0015
+    drv = AdmittanceDriver(model, T0, thread.T_screw_part_frame, gains=[5e-4, 5e-4, 1e-3, 0, 0, 0],
+                           setpoint=[0, 0, -AXIAL_FORCE, 0, 0, 0], feed=[0, 0, 0, 0, 0, RATE], keep_results=True)
+    checked = []
+    for _ in range(int(8.0 / drv.dt)):
+        drv.step()
+        expected = thread.tightening_torque(mu)
+        if expected > 1.0:  # well past snug: the friction at the head and the flanks slides
+            w = drv.trace.array("wrench_task")[-1]
+            checked.append((-w[5], expected, -w[2], thread.clamp_force()))
+        if expected > 3.0:
+            break
+    assert checked, "the head never seated"
+    torque, expected, axial, clamp = np.array(checked).T
+    assert clamp[-1] > 1000.0 and expected[-1] > 3.0  # an M8 at 3 N·m clamps about 1.7 kN
+    assert torque == pytest.approx(expected, rel=0.05)
+    assert np.all(np.abs(axial) < 3 * AXIAL_FORCE)  # the kilonewtons of clamp never reach the robot
+    d2, P, rh = 2 * thread.r_pitch, tb.M8["pitch"], thread.head_radius
+    assert expected[-1] == pytest.approx(clamp[-1] * (0.16 * P + 0.58 * mu * d2 + mu * rh), rel=1e-9)

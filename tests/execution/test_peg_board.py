@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -104,3 +105,22 @@ def test_a_screw_that_walks_off_its_hole_axis_is_not_engaged_and_never_a_success
     tip = ex.runner.belief.part_pose["screw_m8"] @ world.frame_owner("screw_m8_in_task")[1].matrix()
     rel = np.linalg.inv(hole) @ tip
     assert np.hypot(rel[0, 3], rel[1, 3]) > offset  # the belief the monitor read is off the axis
+
+
+def test_the_screw_turns_in_seats_and_is_tightened_to_its_torque(peg_board_planned):
+    """The plan's own machine, from home after its tool change: the ratchet turns the screw in on its hole's axis,
+    the head seats and the turn-on ends on torque_reached (the depth alone is no success), inside the fit."""
+    _, _, world, tasks = peg_board_planned
+    chain = [t for t in tasks if t.task.startswith("screw_m8_in")]
+    assert [t.task for t in chain] == ["screw_m8_in:tool_change", "screw_m8_in"]
+    ex = Executor(world, chain, HOME_Q, seed=0)
+    change, screw = ex.run()
+    assert change.status == "succeeded" and screw.status == "succeeded" and screw.state == "done"
+    events = ex.stream.snapshot("event")
+    assert not [e for e in events if e["event"] == "engaged"]
+    [tight] = [e for e in events if e["event"] == "torque_reached"]
+    final_torque = chain[1].machine.parameters["final_torque"]
+    [sample] = [r for r in ex.stream.snapshot("sample") if r["t"] <= tight["t"]][-1:]
+    assert abs(sample["wrench_task"][5]) >= 0.9 * final_torque  # the seat built the tightening torque
+    # seated: within the 0.1 mm radial play of the fit and 0.2 deg (not yet the 0.05 mm acceptance: see README)
+    assert screw.pose_error["position_m"] < 1.5e-4 and screw.pose_error["angle_rad"] < math.radians(0.2)
