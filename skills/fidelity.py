@@ -8,8 +8,8 @@ Each figure comes from a run of the compressor cell (grasp, approach, insertion)
   with the rotor pressed against the wall by a 10 N lateral set-point (no dither, so the wall slides axially),
   over μ times the walls' normal force;
 - `tip_detect_s`: the housing 2 mm from where the robot believes, from first contact to `tipped`/`jammed`;
-- `unstable_gains_handled`: 10× contact stiffness at a 2 ms step (K·k·dt = 10): refused with the three values
-  named, and rescaled without exploding (after the approach's impact has rung out, IMPACT_S, the force stays
+- `unstable_gains_handled`: 10× contact stiffness at a 2 ms step (K·k·dt = 10), the rotor pressed on the
+  housing's face beside its bore (FACE_OFFSET): refused with the three values named, and rescaled without exploding (after the approach's impact has rung out, IMPACT_S, the force stays
   below the safety limit); the same run with the check off is the baseline that explodes;
 - `presentation_3mm_event`: the big rotor presented 3 mm off, the nominal plan, the event it ends with;
 - `demo_drag_n` beside paper 4's ~10 N: the mean axial force during the nominal big-rotor insertion's travel,
@@ -43,6 +43,7 @@ PAPER4_DRAG_N = 10.0
 FIRST_CONTACT_N = 1.0  # |F| that counts as first contact in the guarded approach
 SIDE_FORCE_N = 10.0  # the drag run's lateral set-point: the rotor pressed against the bore's wall
 IMPACT_S = 0.1  # the guarded approach's last step (20 mm/s into the stiffer contact) rings out within this
+FACE_OFFSET = 0.004  # the unstable-gains case's housing offset: the rotor (75.5 mm) lands on the face beside its bore
 
 
 def _offset(dx: float = 0.0, tilt_deg: float = 0.0) -> Pose:
@@ -166,15 +167,20 @@ def tip_detect(cell: Cell, part: str = "big_rotor", hole_offset: float = 0.002, 
 
 
 def unstable_gains(cell: Cell, part: str = "big_rotor", stiffness_factor: float = 10.0, dt: float = 0.002,
-                   seconds: float = 1.0) -> dict[str, Any]:
-    """The 10× stiffness, 2 ms case: refused (message), rescaled (peak force, what was recorded), and unchecked."""
+                   seconds: float = 1.0, face_offset: float = FACE_OFFSET) -> dict[str, Any]:
+    """The 10× stiffness, 2 ms case: refused (message), rescaled (peak force, what was recorded), and unchecked.
+    The housing is `face_offset` from the belief, so the rotor lands on its flat face and stays in contact:
+    the admittance loop against the stiff contact decides, not how the part happens to enter (a grip that
+    slips at the impact can let it drop in clean, and an unstable loop out of contact shows nothing)."""
+    task = cell.insert_for(part)
+    scenario = Scenario(offsets={task.hole_part: _offset(dx=face_offset)})
     params = cell_contact_params(stiffness=CELL_CONTACT_STIFFNESS * stiffness_factor, pairs=[
         MaterialPair(a="steel", b="aluminium", stiffness=ROTOR_SEAT_STIFFNESS * stiffness_factor)])
     out: dict[str, Any] = {}
     for policy in ("refuse", "rescale", "unchecked"):
         kw = {"gain_policy": policy} if policy != "unchecked" else {"contact_stiffness": None}
         try:
-            cs, results = insertion(cell, part, contact_params=params, config=SimConfig(dt=dt), runner_kw=kw,
+            cs, results = insertion(cell, part, scenario=scenario, contact_params=params, config=SimConfig(dt=dt), runner_kw=kw,
                                     last_duration=seconds, safety_force=math.inf, safety_torque=math.inf)
         except SkillError as exc:
             out[policy] = {"refused": True, "message": str(exc)}
@@ -219,7 +225,7 @@ def run(log: Callable[[str], None]) -> dict[str, Any]:
     log("fidelity: the hole frame 2 mm off")
     tip = tip_detect(cell)
     log(f"fidelity:   {tip['event']} {tip['seconds']:.3f} s after first contact")
-    log("fidelity: 10x contact stiffness at a 2 ms step")
+    log(f"fidelity: 10x contact stiffness at a 2 ms step, the rotor on the housing face {FACE_OFFSET * 1e3:g} mm off its bore")
     gains = unstable_gains(cell)
     log(f"fidelity:   refused: {gains['refuse'].get('message')}; rescaled: peak {gains['rescale'].get('peak_force_n')} N;"
         f" unchecked (baseline): peak {gains['unchecked'].get('peak_force_n')} N")

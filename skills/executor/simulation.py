@@ -13,6 +13,11 @@ import numpy as np
 from skills.world import Mate, WorldModel
 
 TOP_FACE_WIDTH = 0.04  # m of the hole block's top face the contact model's ring carries
+# A rigid hand for now (the only simulator the product builds without the grasp model): the compressor's lid
+# is carried at its stand-off height straight into the big rotor's shaft (1-4 kN for 1.3 s, hidden by a rigid
+# hand); with the grip slipping past τ_slip it turns 40° in the fingers. Pass DEFAULT_GRASP once the lid's
+# transfer clears the parts already assembled (see docs/README-skills.md, "The grasp").
+EXECUTOR_GRASP = None
 
 
 def mate_pair(m: Mate):
@@ -43,9 +48,9 @@ class CellSim:
 
 
 def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
-              sensor_noise: tuple[float, float] = (0.0, 0.0)) -> CellSim:
+              sensor_noise: tuple[float, float] = (0.0, 0.0), grasp=EXECUTOR_GRASP) -> CellSim:
     """The simulator holds the truth drawn from `belief` by `scenario` (none: the truth is the belief); the
-    runner gets the belief only."""
+    runner gets the belief only. `grasp`: the gripper's hold (a GraspModel: slip past τ_slip; None: rigid)."""
     from skills.atomic.runner import SkillRunner
     from skills.robot import load_robot
     from skills.scenario import Scenario, sample_truth
@@ -60,6 +65,7 @@ def build_sim(belief: WorldModel, home_q, *, scenario=None, contact_params=None,
     params = contact_params or cell_contact_params()  # configured; the truth's may differ by the scenario
     sim = build_simulator(robot, truth, np.asarray(home_q, dtype=float), config=SimConfig(seed=scenario.seed, camera=CameraConfig(seed=scenario.seed)),
                           contact_params=params,
-                          pairs=[mate_pair(m) for m in belief.mates if m.kind != "seat"], sensor_noise=sensor_noise)
-    return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief,
+                          pairs=[mate_pair(m) for m in belief.mates if m.kind != "seat"], sensor_noise=sensor_noise,
+                          grasp=grasp)
+    return CellSim(belief, truth, robot, sim, SkillRunner(sim, robot, world=belief, grasp=grasp,
                                                           contact_stiffness=stiffest(params)))

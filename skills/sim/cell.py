@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from skills.sim.grasp import DEFAULT_GRASP
 from skills.world import FramedPose, Pose, WorldFrame, WorldModel, WorldPart
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -157,12 +158,13 @@ class CellSim:
 
 def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tuple[float, float] = (0.0, 0.0),
                   sensor_bias=(0.0,) * 6, solver: str = "qp", q0=None, compiled_contact: bool | None = None,
-                  scenario=None) -> CellSim:
+                  scenario=None, grasp=DEFAULT_GRASP) -> CellSim:
     """Build the robot, contact model, F/T sensor, simulator and skill runner for a cell.
 
     The cell's world is the robot's belief; the simulator is built from `scenario`'s truth drawn from it
     (no scenario: the truth is the belief). `compiled_contact` is ContactModel's `compiled` (None: the C
-    kernel when it is built; False: pure Python)."""
+    kernel when it is built; False: pure Python). `grasp`: the gripper's hold, the simulator's slip and the
+    runner's rotational stiffness (None: a rigid hand, for tests that need one)."""
     from skills.atomic.runner import SkillRunner
     from skills.robot import load_robot
     from skills.scenario import Scenario, sample_truth
@@ -172,10 +174,11 @@ def make_cell_sim(cell: Cell, config=None, contact_params=None, sensor_noise: tu
     truth = sample_truth(cell.world, scenario or Scenario())
     sim = build_simulator(robot, truth, cell.home_q if q0 is None else q0, config=config, pairs=cell.pairs,
                           contact_params=contact_params or cell_contact_params(),
-                          sensor_noise=sensor_noise, sensor_bias=sensor_bias, compiled_contact=compiled_contact)
+                          sensor_noise=sensor_noise, sensor_bias=sensor_bias, compiled_contact=compiled_contact,
+                          grasp=grasp)
     k = stiffest(contact_params or cell_contact_params())  # the configured stiffness, not the truth's
     return CellSim(cell, robot, sim.contact, sim, SkillRunner(sim, robot, solver=solver, world=cell.world,
-                                                              contact_stiffness=k))
+                                                              contact_stiffness=k, grasp=grasp))
 
 
 # --- a screw cell (the compressor has no screw task): a coarse cap screw and a threaded block ------

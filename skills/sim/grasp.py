@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 class GraspModel(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
     grip_force: float = Field(400.0, gt=0, description="force each finger presses with, N")
     finger_friction: float = Field(0.3, gt=0, description="Coulomb μ between pad and part")
@@ -30,3 +30,6 @@ class GraspModel(BaseModel):
     def slip_torque(self) -> float:
         """The tilting torque friction at the grip force can carry, N m."""
         return self.finger_friction * self.grip_force * self.finger_span / 2.0
+
+
+DEFAULT_GRASP = GraspModel()  # the cell's parallel gripper; every simulator the product builds holds parts with it

@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from skills.robot.model import LWA, RobotModel
 from skills.sim.camera import Camera, CameraConfig
-from skills.sim.grasp import GraspModel
+from skills.sim.grasp import DEFAULT_GRASP, GraspModel
 from skills.world import WorldModel
 
 
@@ -39,6 +39,7 @@ GRIPPER_SIGNALS = ("gripper_opened", "gripper_closed", "grasp_missed")  # what t
 # 50 ms at 1 kHz): the contact in series with the grip is iterated explicitly, and a full step oscillates once
 # the contact is stiffer than the grip; this is stable up to a contact 99x stiffer (a seated rotor is ~20x).
 GRIP_RELAXATION = 0.02
+GRIP_REARM = 0.8  # a slip has ended once the load falls below this share of τ_slip (no event chatter at the edge)
 
 
 @dataclass
@@ -110,9 +111,10 @@ class Simulator:
     def __init__(self, robot: RobotModel, world: WorldModel, q0: np.ndarray, config: SimConfig | None = None,
                  contact: ContactLike | None = None, sensor: SensorLike | None = None,
                  finger_stroke: float = 0.045, grasp_slip: dict[str, list[float]] | None = None,
-                 grasp: GraspModel | None = None, grip_elastic: bool = True) -> None:
-        """`grasp`: the fingers' hold about their axis, slip past friction (None: rigid); `grip_elastic`: the
-        part also turns τ/K_θ below the slip torque (False where the controller's admittance is that compliance)."""
+                 grasp: GraspModel | None = DEFAULT_GRASP, grip_elastic: bool = False) -> None:
+        """`grasp`: the fingers' hold about their axis, slip past friction (None: a rigid hand, an explicit
+        opt-out for tests); `grip_elastic`: the part also turns τ/K_θ below the slip torque (off by default: the
+        runner's admittance is that compliance, with the same K_θ)."""
         self.cfg = config or SimConfig()
         self.grasp, self.grip_elastic = grasp, grip_elastic
         self.grasp_slip = {k: np.asarray(v, dtype=float) for k, v in (grasp_slip or {}).items()}  # TCP axes, m
@@ -239,14 +241,15 @@ class Simulator:
         else:  # the deflection is the controller's: here it only tells whether friction holds
             e = tau / self._grip_k
         cap = self._grip_cap
-        slipping = e > cap or e < -cap
-        if slipping:
+        if e > cap or e < -cap:
             limited = cap if e > 0 else -cap
             self.grip_slipped += (e - limited) * (1.0 if self.grip_elastic else GRIP_RELAXATION)
             e = limited
-            if not self._grip_slipping:
+            if not self._grip_slipping:  # one event a slip, not one per step of it
                 self.events.append(SimEvent(self.t, "grasp_slipped", {"part": self.held, "torque": tau}))
-        self._grip_slipping = slipping
+            self._grip_slipping = True
+        elif self._grip_slipping and -GRIP_REARM * cap < e < GRIP_REARM * cap:
+            self._grip_slipping = False  # friction holds again: the next slip is a new one
         self._grip_elastic = e
         self.grip_angle = self.grip_slipped + e if self.grip_elastic else self.grip_slipped
 

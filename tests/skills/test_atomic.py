@@ -224,26 +224,53 @@ def test_insertion_survives_a_low_level_lag_and_transport_delay(cell):
     assert cs.sim.violations() == []
 
 
-def test_the_grasp_compliance_turns_a_grasp_tilt_into_a_steady_drag(cell):
+def _in_hand_tilt(T_tcp_part: np.ndarray) -> float:
+    """The angle, rad, of the part's axis (its z) off the TCP's z line in the hand."""
+    return math.acos(min(1.0, abs(float(T_tcp_part[2, 2]))))
+
+
+def test_the_grasp_compliance_turns_a_grasp_tilt_into_drag_and_friction_in_the_fingers_caps_it(cell):
     """Paper 4 saw ~10 N of friction. The rotor stands 0.4° tilted on the shelf (the robot does not know), so
-    it is grasped tilted. With the pure damping law (K_θ = 0) it aligns itself in the bore and drags little;
-    with the default, the grasp's own rotational stiffness from the gripper model, it presses on the wall and
-    drags several N, roughly constant once engaged, and still seats."""
-    a = math.radians(0.4) / 2
-    tilted = Scenario(offsets={"big_rotor": Pose(xyz=[0, 0, 0], wxyz=[math.cos(a), math.sin(a), 0, 0])})
-    drags = {}
-    for k_rot in (0.0, "grasp"):
-        cs, results = _insert(cell, "big_rotor", scenario=tilted, rotational_stiffness=k_rot)
+    it is grasped tilted. With the pure damping law (K_θ = 0) it aligns itself in the bore and drags little.
+    In a rigid hand with the grasp's rotational stiffness K_θ it presses on the wall and drags several N,
+    roughly constant once engaged. But K_θ·0.4° exceeds τ_slip = μF·span/2, what friction at the grip force
+    holds: with the default grasp the part turns in the fingers towards the bore's axis, the turn stays in
+    the hand, the drag late in the travel is well below the rigid hand's, and it still seats."""
+    from skills.sim.grasp import DEFAULT_GRASP
+
+    tilt = math.radians(0.4)
+    assert DEFAULT_GRASP.rotational_stiffness * tilt > DEFAULT_GRASP.slip_torque  # the case is past slip onset
+    tilted = Scenario(offsets={"big_rotor": Pose(xyz=[0, 0, 0], wxyz=[math.cos(tilt / 2), math.sin(tilt / 2), 0, 0])})
+    drags, sims = {}, {}
+    for case, k_rot, grasp in (("free", 0.0, None), ("rigid", "grasp", None), ("default", "grasp", DEFAULT_GRASP)):
+        cs = make_cell_sim(cell, scenario=tilted, grasp=grasp)
+        task = cell.insert_for("big_rotor")
+        tab = TABLE_II["big_rotor"]
+        results = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame) + insert_specs(
+            task.task_frame, task.hole_frame, task.seat_depth, tab["insertion_force"], tab["dither_amplitude"],
+            rotational_stiffness=k_rot))
         ins = results[-1]
         assert (ins.skill, ins.event, ins.outcome) == ("cylinder_insert", "inserted", "success")
         t, fz = ins.column("t"), ins.column("fz")
         travel = fz[(t > 0.3) & (t < ins.t - 0.3)]
-        drags[k_rot] = np.array([c.mean() for c in np.array_split(travel, 5)[1:]])  # once engaged
+        drags[case] = np.array([c.mean() for c in np.array_split(travel, 5)[1:]])  # once engaged
+        sims[case] = cs.sim
         _assert_within_limits(cs, results)
-    assert np.abs(drags[0.0]).max() < 0.5 * np.abs(drags["grasp"]).min()
-    steady = drags["grasp"]
+    assert np.abs(drags["free"]).max() < 0.5 * np.abs(drags["rigid"]).min()
+    steady = drags["rigid"]
     assert steady.mean() < -3.0                                   # several N against the motion
     assert np.abs(steady - steady.mean()).max() < 0.3 * abs(steady.mean())  # roughly constant
+    # the default grasp: friction gives way, the part turns in the fingers towards the bore's axis and keeps it
+    sim = sims["default"]
+    t_insert = sim.t - results[-1].t
+    assert any(e.kind == "grasp_slipped" and e.t >= t_insert for e in sim.events)
+    in_hand = np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"]
+    assert _in_hand_tilt(sim.T_tcp_held) == pytest.approx(tilt, rel=0.05)  # as grasped
+    assert 0.1 * tilt < tilt - _in_hand_tilt(in_hand) < tilt                 # turned, not past the bore's axis
+    assert _in_hand_tilt(np.linalg.inv(sims["rigid"].T_world_tcp) @ sims["rigid"].part_pose["big_rotor"]) == (
+        pytest.approx(tilt, rel=0.05))                                       # the rigid hand keeps its tilt
+    assert abs(drags["default"][-1]) < 0.75 * abs(drags["rigid"][-1])
+    assert abs(drags["default"][-1]) > abs(drags["free"][-1])               # what friction holds still presses
 
 
 def test_a_monitor_reads_a_frame_no_constraint_uses(cell):

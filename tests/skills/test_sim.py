@@ -194,7 +194,8 @@ def test_a_torque_ramp_turns_the_held_part_elastically_then_it_slips_at_mu_f_spa
 
     grasp = GraspModel()
     contact = _Couple()
-    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=grasp)
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=grasp,
+                    grip_elastic=True)
     _at_grasp(robot, sim, cell, "big_rotor")
     sim.close_gripper()
     for _ in range(12):
@@ -248,3 +249,53 @@ def test_without_the_elastic_turn_the_part_holds_still_until_it_slips_at_mu_f_sp
             sim.step(np.zeros(7))
         turned = _turn_about(axis, T0[:3, :3], sim.part_pose["big_rotor"][:3, :3])
         assert (turned > 1e-6) == turns and (turns or turned == 0.0)
+
+
+def test_a_slip_changes_the_parts_pose_in_the_hand_for_good(robot, cell):
+    """The default grasp (no elastic turn): a load past τ_slip turns the part about the finger axis through
+    the TCP; the turn stays when the load goes and rides with the hand as the robot moves; below τ_slip the
+    part holds still. One grasp_slipped event per slip, however long it lasts."""
+    contact = _Couple()
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact)
+    _at_grasp(robot, sim, cell, "big_rotor")
+    sim.close_gripper()
+    for _ in range(12):
+        sim.step(np.zeros(7))
+    T_tcp = sim.T_world_tcp
+    axis, tau_slip = T_tcp[:3, 0], sim.grasp.slip_torque
+    assert tau_slip == pytest.approx(0.3 * 400 * 0.04 / 2)  # the default gripper: μ F span / 2
+    in_hand0 = np.linalg.inv(T_tcp) @ sim.part_pose["big_rotor"]
+    slips = []  # per load level: the in-hand turn about the finger axis after each of its 100 steps
+    for level in (0.95, 1.3, 0.0, 1.3, 0.0):
+        contact.wrench[3:] = level * tau_slip * axis
+        history = []
+        for _ in range(100):
+            sim.step(np.zeros(7))
+            in_hand = np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"]
+            history.append(_turn_about(np.array([1.0, 0.0, 0.0]), in_hand0[:3, :3], in_hand[:3, :3]))  # TCP x
+        slips.append(np.array(history))
+    assert np.all(slips[0] == 0.0)                                       # friction holds below τ_slip
+    assert slips[1][-1] > slips[1][0] + 1e-4                             # past it, the part turns in the hand
+    assert slips[2][-1] == slips[2][1] >= slips[1][-1]                   # and stays turned when unloaded
+    assert slips[3][-1] > slips[2][-1] + 1e-4 and slips[4][-1] == slips[4][1]  # a second slip adds to it
+    assert sum(e.kind == "grasp_slipped" for e in sim.events) == 2
+    T_rel = np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"]
+    for _ in range(200):  # the hand moves away, the part keeps its new pose in it
+        sim.step(np.array([0.3, -0.2, 0.1, 0.2, 0.0, 0.1, 0.4]))
+    assert np.allclose(np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"], T_rel, atol=1e-12)
+    assert not np.allclose(T_rel, in_hand0, atol=1e-6)
+
+
+def test_a_rigid_hand_is_an_explicit_opt_out(robot, cell):
+    contact = _Couple()
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=None)
+    _at_grasp(robot, sim, cell, "big_rotor")
+    sim.close_gripper()
+    for _ in range(12):
+        sim.step(np.zeros(7))
+    in_hand0 = np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"]
+    contact.wrench[3:] = 10.0 * sim.T_world_tcp[:3, 0]  # four times τ_slip of the default gripper
+    for _ in range(100):
+        sim.step(np.zeros(7))
+    assert np.allclose(np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"], in_hand0, atol=1e-12)
+    assert not any(e.kind == "grasp_slipped" for e in sim.events)
