@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from skills.atomic.belief import Belief
 from skills.atomic.exceptions import SkillError
+from skills.atomic.gain_bound import gain_bound
 from skills.atomic.spec import AtomicSkillSpec, ConstraintSpec, FrameRef, MonitorSpec
 from skills.control import (Clik, Constraint, FrameAxis, FrameOrientation, FramePosition, FrameTwist, Kind,
                             MovedFrame, Task, WorldTwist)
@@ -24,7 +25,7 @@ from skills.sim.grasp import GraspModel
 from skills.sim.simulator import Simulator
 from skills.world import WorldModel
 
-GAIN_BOUND_TARGET = 0.5  # K·k·dt after a rescale (the loop is stable below 1, well damped at 0.5)
+GAIN_BOUND_TARGET = 0.5  # K·k·dt after a rescale, as a share of the bound (without delay: 0.5, well damped)
 ROBOT_FRAMES = {U.TCP_FRAME: "tcp", U.FLANGE_FRAME: "flange", U.FT_SENSOR_FRAME: "ft_sensor"}
 LOG_COLUMNS = (["t"] + [f"q{i}" for i in range(1, 8)] + ["fx", "fy", "fz", "tx", "ty", "tz"]
                + ["vx", "vy", "vz", "wx", "wy", "wz"] + ["fx_des", "fy_des", "fz_des", "tx_des", "ty_des", "tz_des"]
@@ -297,23 +298,29 @@ class CompiledSkill:
         return Task(k, out)
 
     def _bounded_gains(self, gains: np.ndarray, name: str) -> np.ndarray:
-        """Check the damping loop's bound K_f·k·dt < 1 on the force axes (the configured contact stiffness
-        and step); rescale the force gains to GAIN_BOUND_TARGET, or refuse, naming the three values."""
-        k, dt = self.runner.contact_stiffness, float(self.sim.cfg.dt)
+        """Check the damping loop's bound on the force axes, K_f·k·dt below `gain_bound` (1 without the
+        controller's transport delay and lag, less with them; the configured contact stiffness and step);
+        rescale the force gains to GAIN_BOUND_TARGET of it, or refuse, naming the three values."""
+        k, cfg = self.runner.contact_stiffness, self.sim.cfg
         if k is None:
             return gains
+        dt, delay, tau = float(cfg.dt), int(cfg.delay_cycles), float(cfg.lag_time_constant)
+        limit = gain_bound(delay, dt / (tau + dt) if tau > 0 else 1.0)
         K = float(np.max(np.abs(gains[:3])))
         bound = K * k * dt
-        if bound < 1.0:
+        if bound < limit:
             return gains
+        late = f" (the bound with a {delay}-cycle delay and a {tau:.3g} s lag)" if delay or tau > 0 else ""
         if self.runner.gain_policy == "refuse":
-            raise SkillError(f"constraint '{name}': the admittance loop is unstable, K·k·dt = {bound:.3g} >= 1 "
-                             f"with force gain K = {K:.3g} m/(N s), contact stiffness k = {k:.3g} N/m, step dt = {dt:.3g} s")
-        scale = GAIN_BOUND_TARGET / bound
+            raise SkillError(f"constraint '{name}': the admittance loop is unstable, K·k·dt = {bound:.3g} >= "
+                             f"{limit:.3g}{late} with force gain K = {K:.3g} m/(N s), contact stiffness "
+                             f"k = {k:.3g} N/m, step dt = {dt:.3g} s")
+        scale = GAIN_BOUND_TARGET * limit / bound
         scaled = gains.copy()
         scaled[:3] *= scale
-        self.adjustments.append({"kind": "gains_rescaled", "constraint": name, "bound": bound, "scale": scale,
-                                 "force_gain": K, "contact_stiffness": k, "dt": dt,
+        self.adjustments.append({"kind": "gains_rescaled", "constraint": name, "bound": bound, "limit": limit,
+                                 "scale": scale, "force_gain": K, "contact_stiffness": k, "dt": dt,
+                                 "delay_cycles": delay, "lag_time_constant": tau,
                                  "gains_before": gains.tolist(), "gains_after": scaled.tolist()})
         return scaled
 

@@ -224,6 +224,51 @@ def test_insertion_survives_a_low_level_lag_and_transport_delay(cell):
     assert cs.sim.violations() == []
 
 
+def test_the_gain_bound_is_the_delayed_loops_stability_limit():
+    """The closed form 2 sin(π/(4d + 2)) of x[n+1] = x[n] − a·x[n−d] against the roots of its polynomial."""
+    from skills.atomic.gain_bound import gain_bound, spectral_radius, stability_limit
+
+    for d in (0, 1, 2, 5):
+        a = stability_limit(d)
+        assert spectral_radius(0.99 * a, d) < 1.0 < spectral_radius(1.01 * a, d)
+    assert stability_limit(1) == pytest.approx(1.0) and gain_bound(0) == 1.0  # the documented K·k·dt < 1
+    # x[n+1] = x[n] − a·x[n−5] simulated: just below the limit it dies out, just above it grows
+    for factor, grows in ((0.95, False), (1.05, True)):
+        a, x = factor * stability_limit(5), [1.0] * 6
+        for _ in range(3000):
+            x.append(x[-1] - a * x[-6])
+        assert (abs(x[-1]) > 1.0) == grows
+    lag = 0.001 / (0.01 + 0.001)  # a 10 ms lag at 1 kHz narrows it further
+    assert spectral_radius(0.99 * stability_limit(5, lag), 5, lag) < 1.0 < spectral_radius(1.01 * stability_limit(5, lag), 5, lag)
+    assert stability_limit(5, lag) < stability_limit(5)
+
+
+def test_a_gain_inside_the_undelayed_bound_is_rescaled_for_a_transport_delay(cell):
+    """K·k·dt = 0.3 passes the undelayed bound (1) but a 5-cycle delay makes the limit 2 sin(π/22) = 0.285:
+    unchecked the insertion blows up to the safety stop, checked it is rescaled (recorded with the delay) and
+    presses steadily."""
+    from skills.sim import SimConfig
+
+    gains = [0.003] * 3 + L.FORCE_GAINS[3:]  # at 1e5 N/m and 1 ms: K·k·dt = 0.3
+    runs = {}
+    for checked in (False, True):
+        cs = make_cell_sim(cell, SimConfig(delay_cycles=5), contact_params=ContactParams(stiffness=1e5))
+        if not checked:
+            cs.runner.contact_stiffness = None
+        task = cell.insert_for("big_rotor")
+        results = run_chain(cs.runner, grasp_specs(cell.world, task.grasp_frame) + insert_specs(
+            task.task_frame, task.hole_frame, task.seat_depth, **TABLE_II["big_rotor"], gains=gains),
+            last_duration=1.0)
+        runs[checked] = ins = results[-1]
+        assert ins.skill == "cylinder_insert"
+    f = {c: np.linalg.norm(r.log[:, 8:11], axis=1) for c, r in runs.items()}
+    assert runs[False].event == "safety_wrench" and f[False].max() > 500.0
+    adj = runs[True].adjustments
+    assert adj and adj[0]["bound"] == pytest.approx(0.3) and adj[0]["delay_cycles"] == 5
+    assert adj[0]["limit"] == pytest.approx(math.sin(math.pi / 22)) and adj[0]["scale"] == pytest.approx(0.5 * adj[0]["limit"] / 0.3)
+    assert runs[True].event != "safety_wrench" and f[True].max() < 50.0
+
+
 def _in_hand_tilt(T_tcp_part: np.ndarray) -> float:
     """The angle, rad, of the part's axis (its z) off the TCP's z line in the hand."""
     return math.acos(min(1.0, abs(float(T_tcp_part[2, 2]))))
