@@ -2,7 +2,7 @@
 # Campaign spec: assembly_service/campaigns/specs/tuning.yaml (name 'insertion-tuning', seed 2018).
 # Trials: 167 (9 training geometries x 5 forces x 3 dithers x 1, plus 4 held-out geometries x 2 bases x 4).
 # Only the output sets were fitted (fuzzy.tuning.fit on the best cell per geometry); inputs and rules are the hand base's.
-# Fit RMS before -> after: insertion_force 19 -> 0.343, dither_amplitude 1.18 -> 0.0305
+# Fit RMS before -> after: insertion_force 9.41 -> 0.655, dither_amplitude 1.03 -> 0.601
 # The planner keeps the hand base (fuzzy/insertion.yaml) unless the cell configuration names this one.
 schema_version: 1
 name: insertion_tuned
@@ -50,21 +50,21 @@ outputs:
     universe: [-60, 0]
     description: "Force setpoint along the task frame's z; negative pushes the peg in. Sets name its magnitude."
     sets:
-      - {name: very_small, mf: gaussmf, params: [1.96, -46.11]}
-      - {name: small, mf: gaussmf, params: [4.566, -55.83]}
-      - {name: medium, mf: gaussmf, params: [12.78, -61.43]}
-      - {name: large, mf: gaussmf, params: [14.14, -67.58]}
-      - {name: very_large, mf: gaussmf, params: [16.14, -74.88]}
+      - {name: very_small, mf: gaussmf, params: [1.844, -27.36]}
+      - {name: small, mf: gaussmf, params: [2.688, -32.89]}
+      - {name: medium, mf: gaussmf, params: [8.039, -38.9]}
+      - {name: large, mf: gaussmf, params: [8.061, -42.44]}
+      - {name: very_large, mf: gaussmf, params: [0.4568, -53.89]}
   - name: dither_amplitude
     unit: "N*m"
     universe: [0, 2.5]
     description: "Amplitude of the dither torques about the task frame's x and y."
     sets:
-      - {name: very_small, mf: gaussmf, params: [0.255, -1.794]}
-      - {name: small, mf: gaussmf, params: [0.3567, -1.705]}
-      - {name: medium, mf: gaussmf, params: [0.3382, -1.572]}
-      - {name: large, mf: gaussmf, params: [0.2778, -1.246]}
-      - {name: very_large, mf: gaussmf, params: [0.1696, -0.6951]}
+      - {name: very_small, mf: gaussmf, params: [0.255, -0.5483]}
+      - {name: small, mf: gaussmf, params: [0.04823, -0.3046]}
+      - {name: medium, mf: gaussmf, params: [0.1612, -0.002098]}
+      - {name: large, mf: gaussmf, params: [0.1805, 0.3671]}
+      - {name: very_large, mf: gaussmf, params: [0.1151, 0.7237]}
 rules:
   - rule: "if diameter is small then insertion force is large"
     source: "paper 4, Listing 1"
