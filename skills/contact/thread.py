@@ -7,9 +7,15 @@ turn of the hole thread, a ramp: a reverse turn rides the screw up the ramp and 
 pitch as its start passes the hole's start (the engagement drop a thread-finding skill looks
 for). Tightening past x = m keeps m: the screw is engaged and follows the helix down.
 
-The flank force acts along the helix normal (axial cos λ, tangential sin λ, lead angle λ) at
-three points on the pitch radius, with the V-thread's friction μ / cos β (β the flank half
-angle). A lateral bore (a PegInHole with the thread's fit clearance) keeps the screw coaxial.
+The flank force acts at three points on the pitch radius of each engaged ring (the tip, and the top
+engaged turn once more than a pitch is in) along the V flank's normal: the helix normal (axial cos λ,
+tangential sin λ, lead angle λ) tipped by the flank half angle β towards the axis. So an axial load
+F needs F / cos β of normal force (the V-thread's friction μ / cos β comes out of the geometry), and
+a screw moved off the thread's axis by δ presses its flanks in on that side by δ sin β: the flanks push
+it back with k sin²β / 2 · δ while the preload keeps every point pressed, at most F tan β beyond
+(a tilted screw: its two rings move opposite ways, a restoring moment). Farther off the axis than the
+thread overlap (H1 = 0.54 P) no flank meets. A bore (a PegInHole with the thread's fit clearance)
+holds a screw that is not engaged in the clearance.
 Once engaged, the flanks have an axial play (`backlash`); turning further than the screw follows
 brings the other flank to bear and pulls it in. At the engagement length the head seats on the
 top face, and tightening on clamps it: the torque rises steeply.
@@ -156,6 +162,16 @@ class ScrewThread:
                                   clamp / (3.0 * cz * self.contact_stiffness * CLAMP_DEPTH), mu_scale))
         return out
 
+    def _flank_rings(self, T: np.ndarray, h: float) -> list[tuple[float, float, float]]:
+        """(x, y, z) in the hole frame of the screw's axis at its engaged thread rings: at the tip, and, once more
+        than a pitch is in, at its top engaged turn (a tilted screw's flanks press in at both ends)."""
+        top = min(h, self.engagement_length) - self.pitch / 2
+        rings = [(T[0, 3], T[1, 3], T[2, 3])]
+        if top > self.pitch:
+            p = T[:3, 3] - T[:3, 2] * top  # up the screw's axis (its z points into the hole)
+            rings.append((p[0], p[1], p[2]))
+        return rings
+
     def contacts(self, T_world_screw_part: np.ndarray, T_world_hole_part: np.ndarray) -> list[RawContact]:
         out = list(self.bore.contacts(T_world_screw_part, T_world_hole_part))
         T_hole = T_world_hole_part @ self.T_hole_part_frame
@@ -194,15 +210,25 @@ class ScrewThread:
         def world(v: np.ndarray) -> tuple[float, float, float]:
             return tuple((Rwh @ v).tolist())
 
+        cb, sb = math.cos(self.flank_half_angle), math.sin(self.flank_half_angle)
+        rings = self._flank_rings(T, h)
+
         def flank_contacts(depth: float, up: float, feature: str) -> None:
-            # three points of the pitch circle (hole frame), pushed along the helix normal
-            for i in range(3):
-                er = np.array([self._cos[i], self._sin[i], 0.0])
-                tighten = np.array([self._sin[i], -self._cos[i], 0.0])  # −z × e_r
-                point = np.array([self.r_pitch * er[0], self.r_pitch * er[1], z])
-                normal = up * (np.array([0.0, 0.0, cz]) + sz * tighten)
-                out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(normal), depth * cz,
-                                      (self.name, feature, i), f"{self.kind}:{self.name}/{feature}", scale, mu_scale))
+            # three points of the pitch circle per engaged ring (hole frame), pushed along the V flank's normal: the
+            # helix normal tipped by β towards the axis; a screw off the axis presses its flanks in on that side
+            ring_scale = scale / len(rings)
+            for j, (ox, oy, zj) in enumerate(rings):
+                for i in range(3):
+                    er = np.array([self._cos[i], self._sin[i], 0.0])
+                    tighten = np.array([self._sin[i], -self._cos[i], 0.0])  # −z × e_r
+                    pen = depth * cz * cb + (ox * er[0] + oy * er[1]) * sb
+                    if pen <= 0.0:
+                        continue
+                    point = np.array([ox + self.r_pitch * er[0], oy + self.r_pitch * er[1], zj])
+                    normal = cb * up * (np.array([0.0, 0.0, cz]) + sz * tighten) - sb * er
+                    out.append(RawContact(tuple((Rwh @ point + pwh).tolist()), world(normal), pen,
+                                          (self.name, feature, 3 * j + i), f"{self.kind}:{self.name}/{feature}",
+                                          ring_scale))
 
         if clamp > 0.0:  # the clamp: the hole's thread pulls the screw in, its head pushes on the seat, F each
             out.extend(self._clamp_contacts(clamp, Rwh, pwh, z, cz, sz, mu_scale))

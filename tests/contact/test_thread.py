@@ -132,3 +132,42 @@ def test_the_seated_head_tightens_by_the_screw_torque_relation(screw_world):
     assert np.all(np.abs(axial) < 3 * AXIAL_FORCE)  # the kilonewtons of clamp never reach the robot
     d2, P, rh = 2 * thread.r_pitch, tb.M8["pitch"], thread.head_radius
     assert expected[-1] == pytest.approx(clamp[-1] * (0.16 * P + 0.58 * mu * d2 + mu * rh), rel=1e-9)
+
+
+def _flank_force(model, thread, T_tip_in_hole):
+    """The flanks' normal force on the screw (hole frame), k·scale·depth along each flank contact's normal."""
+    T_hole = model.part_pose("block") @ thread.T_hole_part_frame
+    T_part = T_hole @ T_tip_in_hole @ np.linalg.inv(thread.T_screw_part_frame)
+    k = model.coefficients("screw", "block").stiffness
+    f = np.zeros(3)
+    for c, _ in model.raw_contacts(T_part):
+        if c.source.endswith("/flank"):
+            f += k * c.scale * c.depth * (T_hole[:3, :3].T @ np.array(c.normal))
+    return f
+
+
+def test_engaged_flanks_push_the_screw_back_to_the_thread_axis(screw_world):
+    """A V thread's flank normal is tipped by the half angle β towards the axis: moving the engaged screw off
+    the axis by δ closes its flanks on that side by δ sin β, so the reaction's radial part is k sin²β/2 · δ (three
+    points round each ring, all pressed by the axial preload); farther off, the other side lifts and the centring
+    force is what the preload's radial share gives, at most F_axial tan β."""
+    thread, drv, depth, engaged, _ = turn(screw_world, RATE, 2.0)
+    assert engaged[-1] and depth[-1] > 2 * tb.M8["pitch"]  # two rings engaged (the tip and the top turn)
+    model = drv.model
+    T = np.linalg.inv(thread.T_hole_part_frame) @ drv.T @ thread.T_screw_part_frame  # the tip in the hole frame
+    T[:2, 3] = 0.0
+    f0 = _flank_force(model, thread, T)
+    beta, k = thread.flank_half_angle, model.coefficients("screw", "block").stiffness
+    assert f0[2] > 0.5 * AXIAL_FORCE and np.hypot(f0[0], f0[1]) < 1e-6 * f0[2]  # on the axis: no radial force
+    for delta in (5e-6, 1e-5):
+        shifted = T.copy()
+        shifted[0, 3] = delta
+        f = _flank_force(model, thread, shifted)
+        assert f[0] == pytest.approx(-k * math.sin(beta) ** 2 / 2 * delta, rel=0.02)  # back towards the axis
+        # the flank normal leans along the helix by the lead angle λ: a tangential share cos β sin λ / sin β
+        lead = math.cos(beta) * math.sin(thread.lead_angle) / math.sin(beta)
+        assert abs(f[1]) == pytest.approx(lead * abs(f[0]), rel=0.02)
+    far = T.copy()
+    far[0, 3] = 8e-5  # inside the bore's 0.1 mm play, beyond what the preload keeps pressed all round
+    f = _flank_force(model, thread, far)
+    assert -f0[2] * math.tan(beta) <= f[0] < -0.3 * f0[2] * math.tan(beta)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np
@@ -109,7 +108,7 @@ def test_a_screw_that_walks_off_its_hole_axis_is_not_engaged_and_never_a_success
 
 def test_the_screw_turns_in_seats_and_is_tightened_to_its_torque(peg_board_planned):
     """The plan's own machine, from home after its tool change: the ratchet turns the screw in on its hole's axis,
-    the head seats and the turn-on ends on torque_reached (the depth alone is no success), inside the fit."""
+    the head seats and the turn-on ends on torque_reached (the depth alone is no success), verified."""
     _, _, world, tasks = peg_board_planned
     chain = [t for t in tasks if t.task.startswith("screw_m8_in")]
     assert [t.task for t in chain] == ["screw_m8_in:tool_change", "screw_m8_in"]
@@ -122,5 +121,5 @@ def test_the_screw_turns_in_seats_and_is_tightened_to_its_torque(peg_board_plann
     final_torque = chain[1].machine.parameters["final_torque"]
     [sample] = [r for r in ex.stream.snapshot("sample") if r["t"] <= tight["t"]][-1:]
     assert abs(sample["wrench_task"][5]) >= 0.9 * final_torque  # the seat built the tightening torque
-    # seated: within the 0.1 mm radial play of the fit and 0.2 deg (not yet the 0.05 mm acceptance: see README)
-    assert screw.pose_error["position_m"] < 1.5e-4 and screw.pose_error["angle_rad"] < math.radians(0.2)
+    # seated and centred by its flanks (the fit's play is 0.1 mm radially): within the acceptance of 0.05 mm, 0.1°
+    assert screw.verified and screw.pose_error["position_m"] <= screw.tolerance["position_m"]
