@@ -107,6 +107,17 @@ def _outside_range(q: list[float], limits: list[tuple[float, float]]) -> bool:
     return False
 
 
+def _sensor_map(T_sh: np.ndarray) -> np.ndarray:
+    """A wrench about a frame's origin in its axes -> about the sensor's origin in its axes, for the frame's pose
+    T_sh in the sensor frame: [f; τ] -> [R f; R τ + r × R f] (constant while held: both ride on the TCP)."""
+    rs, R_sh = T_sh[:3, 3], T_sh[:3, :3]
+    shift = np.eye(6)
+    shift[3:, :3] = [[0.0, -rs[2], rs[1]], [rs[2], 0.0, -rs[0]], [-rs[1], rs[0], 0.0]]
+    rot = np.zeros((6, 6))
+    rot[:3, :3] = rot[3:, 3:] = R_sh
+    return shift @ rot
+
+
 class Simulator:
     def __init__(self, robot: RobotModel, world: WorldModel, q0: np.ndarray, config: SimConfig | None = None,
                  contact: ContactLike | None = None, sensor: SensorLike | None = None,
@@ -144,6 +155,7 @@ class Simulator:
         self.ft = np.zeros(6)             # the sensor's reading
         self._held_fid = -1              # a Pinocchio frame at the held part's origin, fixed to the TCP
         self._shift = np.eye(6)            # held-part axes and origin -> sensor axes and origin (while held)
+        self._T_sh = np.eye(4)             # the held part (unturned) in the sensor frame
         self._ws_axes = np.zeros(6)        # the held part's wrench in its own axes
         self._rotated_base = not np.allclose(self.R_wb, np.eye(3))
         self._p_wb = self.T_wb[:3, 3].copy()
@@ -193,9 +205,11 @@ class Simulator:
                 T = self.T_wb @ T
             else:
                 T[:3, 3] += self._p_wb
+            if self.grip_angle != self._turn_angle:  # it changes only while slipping (or elastic)
+                self._turn_angle, self._turn = self.grip_angle, self._grip_turn(self.grip_angle)
+                self._shift = _sensor_map(self._T_sh @ self._turn)  # the turned part rides on the sensor
             if self.grip_angle:  # turned in the fingers about their axis through the TCP
-                self._held_nominal = T
-                T = T @ self._grip_turn(self.grip_angle)
+                T = T @ self._turn
             self.part_pose[self.held] = T
 
     # -- the grip: compliance about the finger axis, then slip ---------------------------------------
@@ -205,7 +219,7 @@ class Simulator:
         self.grip_torque = 0.0     # the load's torque about the finger axis through the TCP, N m
         self._grip_elastic = 0.0
         self._grip_slipping = False
-        self._held_nominal: np.ndarray | None = None
+        self._turn_angle, self._turn = 0.0, np.eye(4)  # the last _grip_turn, kept while the angle holds
 
     def _grip_setup(self) -> None:
         """The finger axis (TCP x, the fingers' closing direction) and the TCP, in the held part's frame."""
@@ -340,15 +354,8 @@ class Simulator:
         if self.grasp is not None:
             self._grip_setup()
         r.update(self.q)  # attaching may have rebuilt the Pinocchio data
-        T_sh = np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid)
-        rs, R_sh = T_sh[:3, 3], T_sh[:3, :3]
-        # held-part axes to sensor axes, then the moment transfer to the sensor origin:
-        # [f; τ] -> [R_sh f; R_sh τ + r_s × R_sh f], constant while held (both ride on the TCP)
-        shift = np.eye(6)
-        shift[3:, :3] = [[0.0, -rs[2], rs[1]], [rs[2], 0.0, -rs[0]], [-rs[1], rs[0], 0.0]]
-        rot = np.zeros((6, 6))
-        rot[:3, :3] = rot[3:, 3:] = R_sh
-        self._shift = shift @ rot
+        self._T_sh = np.linalg.inv(r.pose(r.ft_sensor)) @ r.pose(self._held_fid)  # the held part in the sensor
+        self._shift = _sensor_map(self._T_sh)
         self.events.append(SimEvent(self.t, "grasped", {"part": name, **detail}))
         if self.contact is not None:
             self.contact.set_held(name)
@@ -377,21 +384,10 @@ class Simulator:
             ws[:] = 0.0  # no held part, no contact wrench
         else:
             # into the held part's axes (R_whᵀf, R_whᵀτ), then the constant map to the sensor
-            if self.grip_angle and self._held_nominal is not None:
-                self._sense_turned()
-            else:
-                np.dot(self._ww2, self.part_pose[self.held][:3, :3], out=self._wa2)
+            np.dot(self._ww2, self.part_pose[self.held][:3, :3], out=self._wa2)
             np.dot(self._shift, self._ws_axes, out=ws)
         # rebound, not copied: readers take sim.ft afresh each step
         self.ft = ws.copy() if self.sensor is None else self.sensor.measure(ws)
-
-    def _sense_turned(self) -> None:
-        """The wrench moved from the turned part's origin to where the sensor map expects it (the unturned one)."""
-        Tn = self._held_nominal
-        dx, dy, dz = (self.part_pose[self.held][:3, 3] - Tn[:3, 3]).tolist()
-        (fx, fy, fz), (tx, ty, tz) = self._ww2.tolist()
-        w2 = np.array([[fx, fy, fz], [tx + dy * fz - dz * fy, ty + dz * fx - dx * fz, tz + dx * fy - dy * fx]])
-        np.dot(w2, Tn[:3, :3], out=self._wa2)
 
     def _event(self, kind: str, **detail: Any) -> None:
         self.events.append(SimEvent(self.t, kind, detail))
