@@ -30,11 +30,14 @@ tools:
     grasp_force: 30.0
 initial_tool: parallel_gripper
 frames:
-  - name: tool_stand  # in front beside the fixture: from behind the robot the arm reached the nut feeder at four joint limits
-    pose: {relative_to: world, xyz: [0.20, 0.50, 0.2], wxyz: [1.0, 0.0, 0.0, 0.0]}
+  # in front beside the fixture (from behind the robot the arm reached the nut feeder at four joint limits), turned
+  # 180 deg about z: unturned, the move to it from the drive pulley flipped the wrist (q6 through 0, q5 to 2.9) and
+  # the nut's first turn-in stroke then ran joint 7 into its limit (not_engaged); turned, every joint stays mid-range
+  - name: tool_stand
+    pose: {relative_to: world, xyz: [0.20, 0.50, 0.2], wxyz: [0.0, 0.0, 0.0, 1.0]}
   - name: stand_parallel_gripper
     pose: {relative_to: tool_stand, xyz: [0.0, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
-  - name: stand_screwdriver
+  - name: stand_screwdriver  # 0.15 m along the turned stand's x: at (0.05, 0.50, 0.2) in the world
     pose: {relative_to: tool_stand, xyz: [0.15, 0.0, 0.0], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - name: front_feeders
     pose: {relative_to: world, xyz: [0.30, -0.28, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
