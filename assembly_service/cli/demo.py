@@ -10,7 +10,8 @@
 
 The browser viewer is served beside the planner and its URL printed before the execution starts (at 1x, to
 be watched; `--headless` runs it as fast as possible); the demo then keeps serving until interrupted, or
-exits at once with `--exit`.
+exits at once with `--exit`. The exit code is 0 only when every task succeeded and its pose error was verified
+within its tolerance, as for `arbench execute`.
 """
 from __future__ import annotations
 
@@ -129,15 +130,25 @@ def _run(args: argparse.Namespace) -> int:
         if args.json:
             print(json.dumps(result, indent=2), file=stdout, flush=True)
         failed = [r["task"] for r in result["execution"] if r["status"] != "succeeded"]
+        unverified = [r["task"] for r in result["execution"] if r["status"] == "succeeded" and r.get("verified") is not True]
         if failed:
             print(f"arbench demo: execution failed for {', '.join(failed)}", file=sys.stderr)
-        else:
+        if unverified:
+            print(f"arbench demo: not assembled within tolerance: {', '.join(unverified)}", file=sys.stderr)
+        if not failed and not unverified:
             print(f"done: results in {args.out}; viewer {result['viewer_url']}", file=sys.stderr, flush=True)
 
     with contextlib.redirect_stdout(sys.stderr) if args.json else contextlib.nullcontext():
         result = run_demo(Path(args.out), use_freecad=not args.no_export, headless=args.headless,
                           keep_serving=not args.exit, on_result=report)
-    return 1 if any(r["status"] != "succeeded" for r in result["execution"]) else 0
+    return exit_code(result)
+
+
+def exit_code(result: dict[str, Any]) -> int:
+    """0 only when every task succeeded and scoring verified its part within its tolerance (as `arbench execute`)."""
+    from assembly_service.cli.execute import all_assembled
+
+    return 0 if all_assembled({"status": result["status"], "tasks": result["execution"]}) else 1
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -94,12 +94,15 @@ def move_cartesian_symmetric(goal: str, offset: Pose | None = None, frame: str =
 
 def guarded_cartesian(frame: str = "tcp", speed: float = 0.02, force_threshold: float = 10.0,
                       max_travel: float = 0.05, name: str | None = None) -> AtomicSkillSpec:
-    """Move along `frame`'s z at `speed` until |F| > threshold (contact); fail after `max_travel`."""
+    """Move along `frame`'s z at `speed` until |F| > threshold (contact); fail after `max_travel`.
+
+    The twist is a hard row: as a soft one the QP's joint-velocity regularisation biases it (by ~c = 1e-3 of the
+    speed, into the other axes), and a place drifted 45 um sideways and tilted 64 urad over a 20 mm approach."""
     return AtomicSkillSpec(
         name=name or "guarded_cartesian", skill="guarded_cartesian", inputs=["wrench", "joint_position"],
         parameters={"speed": speed, "force_threshold": force_threshold, "max_travel": max_travel},
-        constraints=[{"name": "approach", "kind": "velocity_equality", "target": [0.0, 0.0, "$speed", 0.0, 0.0, 0.0],
-                      "output": {"type": "task_twist", "frame": frame}},
+        constraints=[{"name": "approach", "kind": "velocity_equality", "hard": True,
+                      "target": [0.0, 0.0, "$speed", 0.0, 0.0, 0.0], "output": {"type": "task_twist", "frame": frame}},
                      # a zero-gain admittance row binds the F/T input to this frame; its target is the motion
                      ],
         monitors=[

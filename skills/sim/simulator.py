@@ -40,12 +40,19 @@ GRIPPER_SIGNALS = ("gripper_opened", "gripper_closed", "grasp_missed")  # what t
 # the contact is stiffer than the grip; this is stable up to a contact 99x stiffer (a seated rotor is ~20x).
 GRIP_RELAXATION = 0.02
 GRIP_REARM = 0.8  # a slip has ended once the load falls below this share of τ_slip (no event chatter at the edge)
+# A released part settles out of its penalty penetration: Newton steps on the contact stiffness until the contact
+# wrench balances the load to within these (N, N m), at most SETTLE_ITERATIONS steps.
+SETTLE_FORCE_TOLERANCE = 1e-3
+SETTLE_TORQUE_TOLERANCE = 1e-5
+SETTLE_ITERATIONS = 20
+SETTLE_STICK = 0.25  # a contact's stick spring against its normal stiffness (the contact model's default, ContactParams)
 
 
 @dataclass
 class SimEvent:
     t: float
-    kind: str   # position_limit | velocity_limit | grasped | grasp_missed | released | gripper_opened | gripper_closed
+    kind: str   # position_limit | velocity_limit | grasped | grasp_missed | released | settled | gripper_opened
+    #             | gripper_closed
     #             | grasp_slipped (the part began to turn in the fingers)
     detail: dict[str, Any] = field(default_factory=dict)
 
@@ -98,6 +105,38 @@ def _outside_speed(v: list[float], v_max: list[float]) -> bool:
         if x > m or -x > m:
             return True
     return False
+
+
+def _settle_step(contacts, origin: np.ndarray, residual: np.ndarray) -> np.ndarray | None:
+    """The twist displacement δ = [dp; dθ] (world axes, about `origin`) with K δ = residual, least squares; None
+    without a contact that pushes. K has each pressed contact's normal stiffness k_i = F_n,i/δ_i along its normal
+    and its stick spring (SETTLE_STICK k_i) across it: the contacts stick while the penetration springs back, so
+    the part rises out of them rather than sliding or turning where nothing pushes it."""
+    rows, ks = [], []
+    for c in contacts:
+        if c.normal_force <= 0.0 or c.depth <= 0.0:
+            continue
+        n = np.asarray(c.normal, dtype=float)
+        r = np.asarray(c.point, dtype=float) - origin
+        k = c.normal_force / c.depth
+        t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+        t1 /= np.linalg.norm(t1)
+        for d, kd in ((n, k), (t1, SETTLE_STICK * k), (np.cross(n, t1), SETTLE_STICK * k)):
+            rows.append(np.concatenate([d, np.cross(r, d)]))
+            ks.append(kd)
+    if not rows:
+        return None
+    A = np.asarray(rows)
+    K = A.T @ (np.asarray(ks)[:, None] * A)
+    return np.linalg.lstsq(K, residual, rcond=1e-9)[0]
+
+
+def _displaced(T: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """T moved by the small twist displacement δ = [dp; dθ] about its origin, world axes."""
+    out = T.copy()
+    out[:3, :3] = pin.exp3(delta[3:]) @ T[:3, :3]
+    out[:3, 3] = T[:3, 3] + delta[:3]
+    return out
 
 
 def _outside_range(q: list[float], limits: list[tuple[float, float]]) -> bool:
@@ -314,13 +353,45 @@ class Simulator:
         elif done == "opened":
             self._event("gripper_opened")
             if self.held is not None:
-                self.events.append(SimEvent(self.t, "released", {"part": self.held}))
+                part = self.held
+                self.events.append(SimEvent(self.t, "released", {"part": part}))
                 self.held = None
                 self.T_tcp_held = np.eye(4)
                 self._grip_reset()  # the part stays where it turned to
                 self._shift = np.eye(6)
                 if self.contact is not None:
+                    self.settle(part)  # the fingers' push is gone: the part springs back out of its contacts
                     self.contact.set_held(None)
+
+    def settle(self, part: str, load: np.ndarray | None = None) -> dict[str, Any]:
+        """Move a part that nothing holds to its static equilibrium in its contacts: where the contact wrench
+        balances `load` (about the part's origin, world axes; default none: the simulator applies no gravity
+        to parts), not where the fingers last pressed it. Each step solves K δ = w + load for the twist
+        displacement δ, K = Σ k_i a_i a_iᵀ over the contacts (a_i = [n_i; r_i × n_i], k_i = F_n,i/δ_i), the
+        contacts re-found at the new pose; a direction no contact constrains does not move. Records a
+        "settled" event with the motion and the wrench left."""
+        load = np.zeros(6) if load is None else np.asarray(load, dtype=float)
+        T = self.part_pose[part].copy()
+        start = T.copy()
+        self.contact.set_held(part)
+        residual, steps = np.zeros(6), 0
+        for steps in range(1, SETTLE_ITERATIONS + 1):
+            res = self.contact.step(T, np.zeros(6), self._dt)
+            residual = res.wrench + load
+            if (np.linalg.norm(residual[:3]) <= SETTLE_FORCE_TOLERANCE
+                    and np.linalg.norm(residual[3:]) <= SETTLE_TORQUE_TOLERANCE):
+                break
+            delta = _settle_step(res.contacts, T[:3, 3], residual)
+            if delta is None:  # nothing to push against (a load and no contact): not a static state, stay
+                break
+            T = _displaced(T, delta)
+        self.part_pose[part] = T
+        self.contact.step(T, np.zeros(6), self._dt)  # the contact model keeps the pose it was last stepped at
+        self.contact.set_held(None)
+        detail = {"part": part, "moved_m": float(np.linalg.norm(T[:3, 3] - start[:3, 3])), "steps": steps,
+                  "residual_force_n": float(np.linalg.norm(residual[:3]))}
+        self.events.append(SimEvent(self.t, "settled", detail))
+        return detail
 
     def _attach(self) -> None:
         """Grasp the part whose grasp frame is within tolerance of the TCP (its z along the frame's approach),

@@ -55,12 +55,15 @@ def compressor_run(served):
 
 
 def test_the_compressor_succeeds_on_all_three_tasks(compressor_run):
+    """Issue 11's acceptance: uploaded, planned and executed through the API, every task succeeds and is assembled
+    (verified: its part within 0.05 mm and 0.1 deg of CAD, relative to the housing), place_lid included."""
     _, body = compressor_run
     assert body["status"] == "succeeded"
     assert [t["task"] for t in body["tasks"]] == ["insert_littlerotor", "insert_bigrotor", "place_lid"]
     for t in body["tasks"]:
         assert t["status"] == "succeeded" and t["state"] == "done" and len(t["attempts"]) == 1, t
-        assert t["pose_error"]["position_m"] < 1e-3 and t["pose_error"]["angle_rad"] < math.radians(0.2), t
+        assert t["verified"] is True, t
+        assert t["pose_error"]["position_m"] <= 5e-5 and t["pose_error"]["angle_rad"] <= math.radians(0.1), t
         assert t["duration_s"] > 0
     rotors = body["tasks"][:2]
     for t in rotors:  # seated: the axial force reaches the fuzzy setpoint (paper 4, Fig. 7)

@@ -5,6 +5,7 @@ import dataclasses
 import math
 import threading
 
+import numpy as np
 import pytest
 
 from assembly_service.execution.tasks import HOME_Q
@@ -154,3 +155,58 @@ def test_the_tool_change_machine_docks_at_both_stands_and_swaps_the_tool(compres
     flange = ex.sim.robot.pose(ex.sim.robot.frame_id("flange"))
     stand = world.part("fixture").pose.matrix() @ world.frame_owner("stand_screwdriver")[1].matrix()
     assert abs((world.robot_base.matrix() @ flange)[2, 3] - stand[2, 3] - 0.10) < 2e-3  # left 0.1 m above it
+
+
+def _released_pressed(compressor_planned, task_name: str, press_m: float):
+    """The compressor cell's simulator with a task's part at its CAD pose on the housing, `press_m` further along its
+    −z into its seat (a released part where the fingers left it), and that CAD pose in the world."""
+    from skills.executor.simulation import build_sim
+
+    _, _, world, tasks = compressor_planned
+    task = next(t for t in tasks if t.task == task_name)
+    sim = build_sim(world, HOME_Q).sim
+    cad = sim.part_pose["housing"] @ task.assembled.matrix()
+    pressed = cad.copy()
+    pressed[:3, 3] -= press_m * cad[:3, 2]  # both seats face the part's +z
+    sim.part_pose[task.moving_part] = pressed
+    return sim, cad
+
+
+def _wrench_at(sim, part: str, T):
+    """The contact wrench on `part` at pose T, at rest."""
+    sim.contact.set_held(part)
+    w = sim.contact.step(T, np.zeros(6), sim.cfg.dt).wrench.copy()
+    sim.contact.set_held(None)
+    return w
+
+
+def test_a_released_part_springs_back_out_of_its_penalty_contact_to_where_it_touches(compressor_planned):
+    """The lid pressed 90 um into its seat (where a 10 N push leaves it at the cell's contact stiffness) and let go
+    with no load on it (the simulator applies no gravity to parts) ends where its contact force is zero: at the CAD
+    seat, not F/k below it."""
+    sim, cad = _released_pressed(compressor_planned, "place_lid", 9e-5)
+    pressed = sim.part_pose["lid"].copy()
+    assert _wrench_at(sim, "lid", pressed)[2] > 5.0  # the seat pushes the pressed lid out along +z
+    detail = sim.settle("lid")
+    settled = sim.part_pose["lid"]
+    assert np.linalg.norm(_wrench_at(sim, "lid", settled)[:3]) < 1e-2 and detail["residual_force_n"] < 1e-2
+    assert abs((settled[:3, 3] - cad[:3, 3]) @ cad[:3, 2]) < 5e-6  # back on the seat (it was 90 um in)
+    assert np.linalg.norm((settled[:3, 3] - cad[:3, 3])[:2]) < 2e-6  # rising, not sliding: the contacts stick
+    assert any(e.kind == "settled" and e.detail["part"] == "lid" for e in sim.events)
+    assert sim.contact.part_pose("lid") == pytest.approx(settled)  # the next part meets it there
+
+
+def test_a_released_part_under_a_load_settles_at_load_over_stiffness(compressor_planned):
+    """A rotor pressed 30 um onto its bore's bottom (30 N there) and let go under its weight W sinks until the bottom
+    carries W: the penalty law F = k·δ puts it W/k deep (k from the pressed pose: the same law), not 30 um; with no
+    load it rises to the seat."""
+    sim, cad = _released_pressed(compressor_planned, "insert_littlerotor", 3e-5)
+    press = _wrench_at(sim, "small_rotor", sim.part_pose["small_rotor"])[2]
+    k = press / 3e-5  # the bottom's stiffness, from the pressed pose
+    weight = 4.5 * 9.80665  # the rotor's mass under gravity, N
+    sim.settle("small_rotor", load=np.array([0.0, 0.0, -weight, 0.0, 0.0, 0.0]))
+    settled = sim.part_pose["small_rotor"]
+    assert -(settled[:3, 3] - cad[:3, 3]) @ cad[:3, 2] == pytest.approx(weight / k, rel=1e-3)
+    assert _wrench_at(sim, "small_rotor", settled)[2] == pytest.approx(weight, rel=1e-3)
+    sim.settle("small_rotor")
+    assert np.linalg.norm(sim.part_pose["small_rotor"][:3, 3] - cad[:3, 3]) < 1e-7
