@@ -93,15 +93,16 @@ def move_cartesian_symmetric(goal: str, offset: Pose | None = None, frame: str =
 
 
 def guarded_cartesian(frame: str = "tcp", speed: float = 0.02, force_threshold: float = 10.0,
-                      max_travel: float = 0.05, name: str | None = None) -> AtomicSkillSpec:
+                      max_travel: float = 0.05, exact_twist: bool = False, name: str | None = None) -> AtomicSkillSpec:
     """Move along `frame`'s z at `speed` until |F| > threshold (contact); fail after `max_travel`.
 
-    The twist is a hard row: as a soft one the QP's joint-velocity regularisation biases it (by ~c = 1e-3 of the
-    speed, into the other axes), and a place drifted 45 um sideways and tilted 64 urad over a 20 mm approach."""
+    `exact_twist` makes the twist a hard row: as a soft one the QP's joint-velocity regularisation biases it (by
+    ~c = 1e-3 of the speed, into the other axes); a place, with no chamfer to centre the part, drifted 45 um
+    sideways and tilted 64 urad over its 20 mm approach."""
     return AtomicSkillSpec(
         name=name or "guarded_cartesian", skill="guarded_cartesian", inputs=["wrench", "joint_position"],
         parameters={"speed": speed, "force_threshold": force_threshold, "max_travel": max_travel},
-        constraints=[{"name": "approach", "kind": "velocity_equality", "hard": True,
+        constraints=[{"name": "approach", "kind": "velocity_equality", "hard": exact_twist,
                       "target": [0.0, 0.0, "$speed", 0.0, 0.0, 0.0], "output": {"type": "task_twist", "frame": frame}},
                      # a zero-gain admittance row binds the F/T input to this frame; its target is the motion
                      ],

@@ -361,15 +361,14 @@ class Simulator:
                 self._shift = np.eye(6)
                 if self.contact is not None:
                     self.settle(part)  # the fingers' push is gone: the part springs back out of its contacts
-                    self.contact.set_held(None)
 
     def settle(self, part: str, load: np.ndarray | None = None) -> dict[str, Any]:
         """Move a part that nothing holds to its static equilibrium in its contacts: where the contact wrench
         balances `load` (about the part's origin, world axes; default none: the simulator applies no gravity
         to parts), not where the fingers last pressed it. Each step solves K δ = w + load for the twist
-        displacement δ, K = Σ k_i a_i a_iᵀ over the contacts (a_i = [n_i; r_i × n_i], k_i = F_n,i/δ_i), the
-        contacts re-found at the new pose; a direction no contact constrains does not move. Records a
-        "settled" event with the motion and the wrench left."""
+        displacement δ (`_settle_step`: the contacts' normal and stick stiffness), the contacts re-found at the
+        new pose; a direction no contact constrains does not move. Leaves the contact model with nothing held
+        and the part where it settled; records a "settled" event with the motion and the force left."""
         load = np.zeros(6) if load is None else np.asarray(load, dtype=float)
         T = self.part_pose[part].copy()
         start = T.copy()
@@ -386,7 +385,7 @@ class Simulator:
                 break
             T = _displaced(T, delta)
         self.part_pose[part] = T
-        self.contact.step(T, np.zeros(6), self._dt)  # the contact model keeps the pose it was last stepped at
+        residual = self.contact.step(T, np.zeros(6), self._dt).wrench + load  # the model keeps this pose
         self.contact.set_held(None)
         detail = {"part": part, "moved_m": float(np.linalg.norm(T[:3, 3] - start[:3, 3])), "steps": steps,
                   "residual_force_n": float(np.linalg.norm(residual[:3]))}

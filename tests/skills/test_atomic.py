@@ -74,9 +74,11 @@ def test_open_gripper_releases_the_inserted_rotor_where_it_is(small_rotor_run):
     res = cs.runner.run(L.open_gripper())
     assert (res.event, res.outcome) == ("gripper_opened", "success")
     assert cs.sim.held is None
+    released = cs.sim.part_pose["small_rotor"].copy()  # sprung back out of the seat's penalty contact, no further
+    assert np.linalg.norm(released[:3, 3] - where[:3, 3]) < 1e-4 and np.allclose(released[:3, :3], where[:3, :3], atol=1e-3)
     away = cs.runner.run(L.move_cartesian("@start", L.offset_z(-0.08), name="retreat"))
     assert away.ok
-    assert np.allclose(cs.sim.part_pose["small_rotor"], where)
+    assert np.allclose(cs.sim.part_pose["small_rotor"], released)
 
 
 def test_big_rotor_insertion_reproduces_paper4_fig7(big_rotor_run):
