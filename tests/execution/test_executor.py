@@ -35,6 +35,18 @@ def test_place_lid_runs_its_machine_to_done_and_scores_the_pose(lid_run):
     assert lid_z == pytest.approx(world.part("housing").pose.xyz[2] + 0.222, abs=1e-3)  # seated on the housing
 
 
+def test_the_placed_lid_ends_on_its_seat_where_the_stand_off_put_it(lid_run):
+    """The lid's error in the housing's frame: sideways no more than the stand-off move's place_tolerance (the
+    guarded approach's exact twist adds no drift: its soft twist had added 45 um), and on the seat, not pressed
+    F/k into it (the release settles it)."""
+    world, ex, _ = lid_run
+    [task] = [t for t in ex.tasks if t.task == "place_lid"]
+    rel = np.linalg.inv(ex.sim.part_pose["housing"]) @ ex.sim.part_pose["lid"]
+    err = rel[:3, 3] - task.assembled.matrix()[:3, 3]
+    assert np.linalg.norm(err[:2]) <= task.machine.parameters["place_tolerance"] + 1e-6
+    assert abs(err[2]) < 1e-5  # the 10 N guarded stop pressed it ~90 um in
+
+
 def test_a_part_off_its_cad_pose_succeeds_but_is_not_verified(lid_run):
     """Scoring checks the released part against its CAD pose: the same run scored against an assembled
     pose 1 mm away is a machine success that is not assembled (verified False)."""
