@@ -198,8 +198,10 @@ def annotate(doc, parts):
                    name="insert_idler_pulley")
     washer_bore = frame("washer", y_cylinder(parts["washer"], WASHER["bore_r"]), "washer_bore")
     core.make_task("insert", parts["washer"], washer_bore, parts["idler_pin"], pin, name="insert_washer")
-    nut_thread = frame("nut", y_cylinder(parts["nut"], NUT["bore_r"]), "nut_thread")
-    core.make_task("screw", parts["nut"], nut_thread, parts["idler_pin"], pin, name="screw_nut", pitch=NUT["pitch"])
+    nut_thread = core.make_feature_frame(parts["nut"], y_cylinder(parts["nut"], NUT["bore_r"]), name="nut_thread")
+    core.set_symmetry(parts["nut"], "axisymmetric", frame=nut_thread)  # where it stops turning is the seat's, not the CAD's
+    core.make_task("screw", parts["nut"], nut_thread.SubElement, parts["idler_pin"], pin, name="screw_nut",
+                   pitch=NUT["pitch"])
     doc.recompute()
 
 

@@ -172,3 +172,27 @@ def _matrix(pose: dict) -> np.ndarray:
     from skills.world import Pose
 
     return Pose(xyz=pose["xyz"], wxyz=pose["wxyz"]).matrix()
+
+
+# the arm where insert_drive_pulley's retract leaves it in the whole plan (measured, seed 0): the tool change starts here
+AFTER_DRIVE_PULLEY = [-0.702, 1.315, 0.32, -1.001, 0.933, 1.836, -0.722]
+
+
+def test_the_tool_change_after_the_drive_pulley_keeps_the_wrist_unflipped(belt_drive_planned):
+    """From the drive pulley the arm goes to the tool stand, swaps to the screwdriver and then ratchets the nut:
+    joint 7 turns 2.4 rad per stroke, so the wrist must not flip on the way (q6 through 0 takes q5 and q7 by
+    about pi, to 2.9 of their 2.97 and 3.05 rad: the nut's first stroke then ran joint 7 into its limit)."""
+    from skills.executor import Executor
+
+    _, _, world, tasks = belt_drive_planned
+    [change] = [t for t in tasks if t.task == "screw_nut:tool_change"]
+    ex = Executor(world, [change], np.array(AFTER_DRIVE_PULLEY), seed=0, max_attempts=1)
+    [outcome] = ex.run()
+    assert outcome.status == "succeeded" and outcome.state == "done"
+    q = np.array([r["q"] for r in ex.stream.snapshot("sample")])
+    assert len(q) > 100
+    assert np.all(q[:, 5] > 0.1)  # q6 keeps its sign, clear of the wrist singularity
+    stroke = next(t for t in tasks if t.task == "screw_nut").machine.parameters["stroke_angle"]
+    limit = ex.sim.robot.q_max
+    assert np.all(np.abs(q[:, 4]) < limit[4] - 0.5)
+    assert np.all(np.abs(q[-1, 6]) < limit[6] - stroke / 2)  # the wrist leaves the stand with room to turn
