@@ -91,10 +91,12 @@ def _axis_errors(ex, world, pkg, task) -> tuple[float, float, float]:
 
 def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the_bearing(belt_drive_planned):
     """The bearing goes through the right panel from the front (its flange on the panel's face), the shaft
-    through it from behind, the end cap over its rear end: each seated at its setpoint, at its CAD pose to
-    the seat's compliance (the measured errors are in docs/README-execution.md)."""
+    through it from behind, the end cap over its rear end: each pushed onto its seat at its setpoint, then released
+    where the fit lets it lie: within the acceptance's 0.05 mm and 0.1 deg of its CAD pose (measured in
+    docs/README-execution.md: 0.011 mm / 0.011 deg and 0.024 mm / 0.022 deg)."""
     from assembly_service.execution.tasks import HOME_Q
     from skills.executor import Executor
+    from skills.executor.executor import ACCEPTANCE_TOLERANCE
     from skills.sim.cell import ROTOR_SEAT_STIFFNESS
 
     pkg, _, world, tasks = belt_drive_planned
@@ -116,17 +118,14 @@ def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the
         assert o.attempts[-1]["end_state"] == "done" and len(o.attempts) == 1
         assert abs(o.final_axial_force_n - o.setpoint_n) <= 0.1 * abs(o.setpoint_n)  # pressed at its setpoint
         along, across, tilt = scored[name]
-        # steel on aluminium: the seat gives |F| / k under the setpoint (the part is released pressed)
-        assert abs(along) <= abs(o.setpoint_n) / ROTOR_SEAT_STIFFNESS + 1e-5, (name, along)
-        # across the axis: within the radial clearance plus what the bore's wall gives (measured 0.060 / 0.034 mm)
-        assert across <= prm.clearance / 2 + 0.05e-3, (name, across)
-        # the tilt a body of the fit's clearance can take over its engaged length, and the walls' give
-        # (measured 0.195 / 0.253 deg against 0.29 / 0.19 deg of the clearance alone)
-        assert tilt <= np.arctan(prm.clearance / prm.insertion_length) + np.radians(0.1), (name, np.degrees(tilt))
+        # steel on aluminium gives |F| / k (25 um) under the setpoint; released, the part relaxes out of it
+        assert abs(along) <= 0.5 * abs(o.setpoint_n) / ROTOR_SEAT_STIFFNESS, (name, along)
+        # across the axis: inside the fit's radial play (25 um), and no more tilted than the play lets a body of
+        # its engaged length (0.29 / 0.19 deg)
+        assert across <= prm.clearance / 2 + 5e-6, (name, across)
+        assert tilt <= np.arctan(prm.clearance / prm.insertion_length), (name, np.degrees(tilt))
         assert o.pose_error["position_m"] == pytest.approx(np.hypot(along, across), abs=1e-9)
-    # the end cap went over the seated bearing, not a misplaced one: within the acceptance's 0.05 mm
-    assert outcomes["insert_end_cap"].pose_error["position_m"] < 0.05e-3
-    assert outcomes["insert_bearing"].pose_error["position_m"] < 0.075e-3
+        assert o.verified and o.tolerance == ACCEPTANCE_TOLERANCE  # the issue's 0.05 mm / 0.1 deg
 
 
 def test_the_nut_turns_on_along_the_pin_without_walking_off_its_axis(belt_drive_planned):
