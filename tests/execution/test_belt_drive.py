@@ -56,25 +56,6 @@ def test_the_belt_drive_cell_presents_every_loose_part(belt_drive_planned):
     assert plan.cell.fallback_presentation is None
 
 
-def test_the_pin_goes_through_its_panel_and_the_spacer_onto_the_pin(belt_drive_planned):
-    """Executed: a through-insertion seated at its travel (the idler pin, 45 mm through a 10 mm panel) and a hole
-    on the moving part (the spacer slides onto the pin), each at its CAD pose with the axial force at the seat."""
-    from assembly_service.execution.tasks import HOME_Q
-    from skills.executor import Executor
-
-    pkg, _, world, tasks = belt_drive_planned
-    run = [t for t in tasks if t.task in ("place_panel_right", "insert_idler_pin", "insert_idler_spacer")]
-    ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
-    panel, pin, spacer = ex.run()
-    assert [o.status for o in (panel, pin, spacer)] == ["succeeded"] * 3
-    for o in (pin, spacer):
-        assert o.pose_error["position_m"] < 5e-4 and o.pose_error["angle_rad"] < 0.01
-        assert abs(o.final_axial_force_n) > 0.9 * abs(o.setpoint_n)  # pushed onto its seat at the setpoint
-    # 35 mm further than the engagement: bound to the engagement, the pin would have stopped 35 mm out
-    prm = pkg.task("insert_idler_pin").parameters
-    assert prm.travel - prm.insertion_length > 0.03
-
-
 def _axis_errors(ex, world, pkg, task) -> tuple[float, float, float]:
     """The released part against its CAD pose in its fixed part's frame (simulated truth): the position error
     along the mate's axis and across it (m), and the tilt of the axis (rad)."""
@@ -128,28 +109,36 @@ def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the
         assert o.verified and o.tolerance == ACCEPTANCE_TOLERANCE  # the issue's 0.05 mm / 0.1 deg
 
 
-def test_the_nut_turns_on_along_the_pin_without_walking_off_its_axis(belt_drive_planned):
-    """Two re-grasp strokes of the nut on the idler pin's thread (hole on the moving part): each stroke advances
-    the nut by the pitch's share of the stroke angle, and the nut stays on the pin's axis within the thread's
-    fit. (At the turn's old weight 1 the CLIK spread the 2 rad/s over the arm and the nut walked 1.8 mm off in
-    0.25 s: not_engaged.)"""
-    import dataclasses
-
+def test_the_idler_stack_goes_onto_the_pin_and_the_nut_tightens_on_it(belt_drive_planned):
+    """The pin through its panel (a through-insertion, 45 mm), the spacer, the pulley and the washer onto it (holes
+    on the moving parts), the tool change, then the nut ratcheted down the pin's thread and tightened: every task
+    succeeds, the inserts within the acceptance at their setpoint, and the nut stays on the pin's axis, stroke after
+    stroke, advancing the pitch's share of each stroke. (At the turn's old weight 1 the CLIK spread the 2 rad/s over
+    the arm and the nut walked 1.8 mm off the pin in 0.25 s: not_engaged.)"""
     from assembly_service.execution.tasks import HOME_Q
     from skills.executor import Executor
 
     pkg, _, world, tasks = belt_drive_planned
-    run = [t for t in tasks if t.task in ("place_panel_right", "insert_idler_pin", "screw_nut")]
-    nut = run[-1]
-    run[-1] = dataclasses.replace(nut, machine=nut.machine.bind({"max_strokes": 2}))
+    names = ("place_panel_right", "insert_idler_pin", "insert_idler_spacer", "insert_idler_pulley", "insert_washer",
+             "screw_nut:tool_change", "screw_nut")
+    run = [t for t in tasks if t.task in names]
+    assert [t.task for t in run] == list(names)  # the plan's order
     ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
-    outcomes = ex.run()
-    assert [o.status for o in outcomes[:2]] == ["succeeded"] * 2
-    assert outcomes[2].state == "too_many_strokes"  # the loop's counter, not a failure of the thread
-    events = ex.stream.snapshot("event")
-    strokes = [e for e in events if e["task"] == "screw_nut" and e["state"] in ("screw", "turn_on")
-               and e["event"] == "stroke_done"]
-    assert len(strokes) == 3
+    outcomes = {o.task: o for o in ex.run()}
+    assert [outcomes[n].status for n in names] == ["succeeded"] * len(names) and ex.status == "succeeded"
+    for name in names[1:5]:
+        o = outcomes[name]
+        assert o.verified, (name, o.pose_error)  # the acceptance's 0.05 mm / 0.1 deg
+        if name != "insert_washer":  # the washer goes on under position control
+            assert abs(o.final_axial_force_n - o.setpoint_n) <= 0.1 * abs(o.setpoint_n), name
+    # 35 mm further than the engagement: bound to the engagement, the pin would have stopped 35 mm out
+    prm = pkg.task("insert_idler_pin").parameters
+    assert prm.travel - prm.insertion_length > 0.03
+
+    events = [e for e in ex.stream.snapshot("event") if e["task"] == "screw_nut"]
+    assert [e["event"] for e in events if e["state"] == "turn_on" and e["event"] in ("engaged", "torque_reached")] \
+        == ["torque_reached"]  # tightened at its seat, not a depth alone
+    strokes = [e for e in events if e["state"] in ("screw", "turn_on") and e["event"] == "stroke_done"]
     samples = ex.stream.snapshot("sample")
     [thread] = [m for m in world.mates if m.kind == "thread"]
     pin_axis = world.frame_owner(thread.fixed_frame)[1].matrix()
@@ -157,14 +146,17 @@ def test_the_nut_turns_on_along_the_pin_without_walking_off_its_axis(belt_drive_
     for e in strokes:
         s = [r for r in samples if r["t"] <= e["t"]][-1]
         T_pin = _matrix(s["parts"]["idler_pin"]) @ pin_axis
-        p = (np.linalg.inv(T_pin) @ np.append(s["parts"]["nut"]["xyz"], 1.0))[:3]
-        positions.append(p)
-        # on the pin's axis: the thread's 0.1 mm radial fit and the bore's give at a turn of engagement
-        # (measured 0.18 mm at most; the walk at the old weight was 1.8 mm)
-        assert np.hypot(p[0], p[1]) < 0.25e-3
-    advance = nut.machine.parameters["stroke_angle"] / (2 * np.pi) * thread.pitch
-    z = [p[2] for p in positions]
-    assert np.diff(z) == pytest.approx([-advance, -advance], abs=0.25 * advance)  # down the pin along the helix
+        positions.append((np.linalg.inv(T_pin) @ np.append(s["parts"]["nut"]["xyz"], 1.0))[:3])
+    positions = np.array(positions)
+    assert len(strokes) >= 15
+    # on the pin's axis at every stroke: the thread's 0.1 mm radial fit and the bore's give (measured 0.11 mm at most)
+    assert np.all(np.hypot(positions[:, 0], positions[:, 1]) < 0.25e-3)
+    share = run[-1].machine.parameters["stroke_angle"] / (2 * np.pi) * thread.pitch
+    down = -np.diff(positions[:, 2])
+    assert np.all(down > 0) and np.all(down <= 1.05 * share)  # down the helix, never faster than the thread lets it
+    assert np.sum(np.abs(down - share) <= 0.05 * share) >= len(down) - 3  # but the last strokes, into the seat
+    along, across, _ = _axis_errors(ex, world, pkg, run[-1])
+    assert along > -0.05e-3 and across < 0.25e-3  # home on the washer, not short of it (README: the seat's penetration)
 
 
 def _matrix(pose: dict) -> np.ndarray:
