@@ -72,7 +72,8 @@ def _axis_errors(ex, world, pkg, task) -> tuple[float, float, float]:
 
 def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the_bearing(belt_drive_planned):
     """The bearing goes through the right panel from the front (its flange on the panel's face), the shaft
-    through it from behind, the end cap over its rear end: each pushed onto its seat at its setpoint, then released
+    through it from behind, the end cap over its rear end (then the spacer and the drive pulley onto the shaft in
+    front): each pushed onto its seat at its setpoint, then released
     where the fit lets it lie: within the acceptance's 0.05 mm and 0.1 deg of its CAD pose (measured in
     docs/README-execution.md: 0.011 mm / 0.011 deg and 0.024 mm / 0.022 deg)."""
     from assembly_service.execution.tasks import HOME_Q
@@ -81,7 +82,8 @@ def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the
     from skills.sim.cell import ROTOR_SEAT_STIFFNESS
 
     pkg, _, world, tasks = belt_drive_planned
-    names = ("place_panel_right", "insert_bearing", "insert_shaft", "insert_end_cap")
+    names = ("place_panel_right", "insert_bearing", "insert_shaft", "insert_end_cap", "insert_shaft_spacer",
+             "insert_drive_pulley")
     run = [t for t in tasks if t.task in names]
     assert [t.task for t in run] == list(names)  # the plan's order
     ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
@@ -93,7 +95,10 @@ def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the
         scored[task.task] = _axis_errors(ex, world, pkg, task)
     ex._score = keep
     outcomes = {o.task: o for o in ex.run()}
-    assert [outcomes[n].status for n in names] == ["succeeded"] * 4 and ex.status == "succeeded"
+    assert [outcomes[n].status for n in names] == ["succeeded"] * len(names) and ex.status == "succeeded"
+    for name in ("insert_shaft", "insert_shaft_spacer", "insert_drive_pulley"):  # the shaft, and onto it in front
+        o = outcomes[name]
+        assert o.verified and abs(o.final_axial_force_n - o.setpoint_n) <= 0.1 * abs(o.setpoint_n), name
     for name in ("insert_bearing", "insert_end_cap"):
         o, prm = outcomes[name], pkg.task(name).parameters
         assert o.attempts[-1]["end_state"] == "done" and len(o.attempts) == 1
@@ -107,6 +112,28 @@ def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the
         assert tilt <= np.arctan(prm.clearance / prm.insertion_length), (name, np.degrees(tilt))
         assert o.pose_error["position_m"] == pytest.approx(np.hypot(along, across), abs=1e-9)
         assert o.verified and o.tolerance == ACCEPTANCE_TOLERANCE  # the issue's 0.05 mm / 0.1 deg
+
+
+def test_the_motor_goes_against_the_left_panel_and_its_pulley_onto_its_shaft(belt_drive_planned):
+    """The left panel placed on the base, the motor placed against the panel's back (sideways, -y), the pulley slid
+    onto the motor's shaft (the hole on the moving part): each succeeds; the panel and the pulley within the
+    acceptance. The motor's axis and face are (along its approach and tilt); across it, it is placed against the
+    believed panel, which keeps the pose it was pressed to (0.09 mm low; README-execution, the belt_drive)."""
+    from assembly_service.execution.tasks import HOME_Q
+    from skills.executor import Executor
+
+    pkg, _, world, tasks = belt_drive_planned
+    names = ("place_panel_left", "place_motor", "insert_motor_pulley")
+    run = [t for t in tasks if t.task in names]
+    assert [t.task for t in run] == list(names)  # the plan's order
+    ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
+    panel, motor, pulley = ex.run()
+    assert [o.status for o in (panel, motor, pulley)] == ["succeeded"] * 3 and ex.status == "succeeded"
+    assert panel.verified and pulley.verified
+    assert abs(pulley.final_axial_force_n - pulley.setpoint_n) <= 0.1 * abs(pulley.setpoint_n)
+    along, across, tilt = _axis_errors(ex, world, pkg, run[1])
+    assert abs(along) < 0.01e-3 and tilt < np.radians(0.01)  # face to face with the panel's back, square to it
+    assert across < 0.2e-3
 
 
 def test_the_idler_stack_goes_onto_the_pin_and_the_nut_tightens_on_it(belt_drive_planned):
