@@ -9,6 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from assembly_service.package.loader import package_warnings
 from assembly_service.package.models import AssemblyPackage
 from assembly_service.planning import CellConfig, Plan, SkillSelectionRules
+from assembly_service.planning.plan import load_plan
 
 
 class ApiModel(BaseModel):
@@ -106,7 +107,8 @@ def plan_links(row: Any, tasks: list[str] | None = None) -> dict[str, str]:
 
 
 def plan_resource(row: Any) -> dict[str, Any]:
-    return {"id": row.id, "assembly_id": row.assembly_id, "created_at": row.created_at, "plan": row.plan,
+    # a plan stored by an older version is served as the current one (load_plan migrates it)
+    return {"id": row.id, "assembly_id": row.assembly_id, "created_at": row.created_at, "plan": load_plan(row.plan),
             "links": plan_links(row)}
 
 

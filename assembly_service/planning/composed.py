@@ -30,6 +30,15 @@ def _backed_off(grasp_tcp: Pose, distance: float) -> dict:
     return _pose(Pose.from_matrix(T))
 
 
+def _clearance_pose(app: ApplicationParameters) -> dict:
+    """The task frame, relative to the fixed frame, where the transfer ends: the assembled pose backed off by the
+    clearance depth against the assembly direction (the prehole pose when there is nothing to pass over)."""
+    if app.clearance_depth is None or app.clearance_depth <= app.approach_depth:
+        return _pose(app.prehole_pose)
+    xyz = [a - app.clearance_depth * d for a, d in zip(app.assembled_pose.xyz, app.direction_in_fixed_frame)]
+    return {"xyz": [float(c) + 0.0 for c in xyz], "wxyz": [float(c) for c in app.assembled_pose.wxyz]}
+
+
 def task_machine(choice: SkillChoice, app: ApplicationParameters, process: ProcessParameters | None,
                  rules: SkillSelectionRules, task: str) -> ComposedSkillSpec:
     """The library entry `choice.skill` with this task's parameters bound."""
@@ -38,7 +47,8 @@ def task_machine(choice: SkillChoice, app: ApplicationParameters, process: Proce
         "grasp_frame": app.grasp_frame, "task_frame": app.task_frame, "fixed_frame": app.fixed_frame,
         "pregrasp_offset": _pose(app.pregrasp_tcp_pose), "grasp_offset": _pose(app.grasp_tcp_pose),
         "postgrasp_offset": _backed_off(grasp_tcp, app.postgrasp_offset), "retract_offset": _pose(app.retract_tcp_pose),
-        "prehole_offset": _pose(app.prehole_pose), "symmetric": choice.symmetric_moves,
+        "prehole_offset": _pose(app.prehole_pose), "clearance_offset": _clearance_pose(app),
+        "symmetric": choice.symmetric_moves,
         "move_speed": rules.move_speed, "guard_speed": rules.guard_speed,
         "guard_force_threshold": app.guard_force_threshold, "guard_max_travel": app.guard_max_travel,
     }

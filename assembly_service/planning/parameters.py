@@ -56,6 +56,10 @@ class ApplicationParameters(BaseModel):
     retract_offset: float
     approach_depth: float = Field(description="how far the moving frame is still out of its final pose at prehole, m: "
                                   "the travel plus prehole_offset")
+    clearance_depth: float | None = Field(default=None, description="how far the moving frame is out of its final "
+                                          "pose, against the assembly direction, where the transfer from the "
+                                          "presentation ends: past every part already in place around the target "
+                                          "(planning/clearance.py), at least approach_depth, m; None: at the prehole")
     guard_force_threshold: float
     guard_max_travel: float = Field(description="a guarded motion fails if no contact within this distance, m")
     insertion_length: float | None = None
@@ -80,7 +84,7 @@ def _framed(T: np.ndarray, relative_to: str) -> FramedPose:
 
 
 def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, rules: SkillSelectionRules,
-                           tool: str, presentation_frame: str) -> ApplicationParameters:
+                           tool: str, presentation_frame: str, clearance: float | None = None) -> ApplicationParameters:
     grasp = task.grasp_frame or f"{task.moving_part}_grasp"
     if grasp not in {f.name for f in pkg.frames}:
         raise PlanningError(f"task '{task.name}': no grasp_frame given and no frame '{grasp}' on part "
@@ -128,6 +132,7 @@ def application_parameters(pkg: AssemblyPackage, task: Task, cell: CellConfig, r
         retract_tcp_pose=backed_off(rules.retract_offset), pregrasp_offset=rules.pregrasp_offset,
         postgrasp_offset=rules.postgrasp_offset, prehole_offset=rules.prehole_offset,
         retract_offset=rules.retract_offset, approach_depth=approach,
+        clearance_depth=None if clearance is None else max(approach, clearance),
         guard_force_threshold=rules.guard_force_threshold, guard_max_travel=2.0 * rules.prehole_offset, **extra)
 
 

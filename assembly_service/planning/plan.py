@@ -9,6 +9,7 @@ from pydantic import Field
 
 from assembly_service.package.models import AssemblyPackage, InsertParameters, Model
 from assembly_service.planning.cell import CellConfig, default_cell
+from assembly_service.planning.clearance import clearance_depths
 from assembly_service.planning.errors import PlanningError
 from assembly_service.planning.parameters import ApplicationParameters, application_parameters
 from assembly_service.planning.precedence import PrecedenceGraph
@@ -19,7 +20,7 @@ from assembly_service.planning.composed import task_machine, tool_change_machine
 from assembly_service.planning.stability import Stability, assess
 from skills.composed import ComposedSkillSpec
 
-SCHEMA_VERSION = "1.1"  # 1.1: composed_skill (the bound machine) in place of 1.0's steps
+SCHEMA_VERSION = "1.2"  # 1.1: composed_skill (the bound machine) in place of 1.0's steps; 1.2: clearance_depth
 
 class PlanEntry(Model):
     index: int
@@ -41,7 +42,7 @@ class PlanEntry(Model):
 
 
 class Plan(Model):
-    schema_version: Literal["1.1"] = SCHEMA_VERSION
+    schema_version: Literal["1.2"] = SCHEMA_VERSION
     assembly: str
     cell: CellConfig
     rules: SkillSelectionRules
@@ -74,6 +75,7 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
     warnings = list(precedence.warnings)
     entries: list[PlanEntry] = []
     current = cell.initial_tool
+    clearances = clearance_depths(pkg, meshes, seq.order)
     for i, name in enumerate(seq.order):
         task = pkg.task(name)
         choice = select_skill(pkg, task, rules)
@@ -81,7 +83,7 @@ def make_plan(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh] | None
         if fallback:
             warnings.append(f"part '{task.moving_part}': no presentation in cell '{cell.name}'; "
                             f"using '{presentation.frame}'")
-        app = application_parameters(pkg, task, cell, rules, tools[name], presentation.frame)
+        app = application_parameters(pkg, task, cell, rules, tools[name], presentation.frame, clearances.get(name))
         process = None
         if isinstance(task.parameters, InsertParameters):
             process = insertion_process_parameters(task.parameters, name, cell.rulebase)
@@ -117,9 +119,12 @@ def _atomic(skills: tuple[str, ...], symmetric: bool) -> list[str]:
 
 def load_plan(doc: dict) -> Plan:
     """A plan document of any version: 1.0 plans (atomic `steps`) are migrated by binding each entry's selected
-    composed skill from its own application and process parameters; their steps are dropped."""
+    composed skill from its own application and process parameters; their steps are dropped. A 1.1 plan is a 1.2
+    plan without clearance depths: its machines, bound then, run as they are."""
     if doc.get("schema_version") == "1.0":
         doc = migrate_1_0(doc)
+    elif doc.get("schema_version") == "1.1":
+        doc = {**doc, "schema_version": SCHEMA_VERSION}
     return Plan.model_validate(doc)
 
 

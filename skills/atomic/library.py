@@ -60,13 +60,20 @@ def _hold(frame: str) -> list[dict]:
     ]
 
 
+COLLISION_FORCE = 100.0   # N at the wrist that stops a free-space move (a position-controlled insert drags ~10 N)
+COLLISION_TORQUE = 10.0   # N m
+
+
 def move_cartesian(goal: str, offset: Pose | None = None, frame: str = "tcp", symmetric: bool = False,
                    speed: float = MOVE_SPEED, angular_speed: float = MOVE_ANGULAR_SPEED, gain: float = MOVE_GAIN,
                    position_tolerance: float = 5e-4, angle_tolerance: float = 5e-3, timeout: float = 20.0,
+                   collision_force: float = COLLISION_FORCE, collision_torque: float = COLLISION_TORQUE,
                    name: str | None = None) -> AtomicSkillSpec:
     """Move `frame` (a robot frame or a frame of the held part) to `goal` (+offset) under speed limits.
 
     With `symmetric`, only the z axes are aligned: the rotation about the part's symmetry axis stays free.
+    A free-space move that meets more than `collision_force` / `collision_torque` at the wrist ends `collision`
+    (the arm's collision detection): it never pushes on through what it ran into.
     """
     ref = FrameRef(frame=goal, offset=offset).model_dump()
     rot = ({"name": "axis", "kind": "equality", "gain": "$gain", "output": {"type": "frame_axis", "frame": frame, "goal": ref}}
@@ -76,15 +83,18 @@ def move_cartesian(goal: str, offset: Pose | None = None, frame: str = "tcp", sy
     return AtomicSkillSpec(
         name=name or f"move_to_{goal}", skill="move_cartesian_symmetric" if symmetric else "move_cartesian",
         parameters={**_speed_params(speed, angular_speed), "gain": gain,
-                    "position_tolerance": position_tolerance, "angle_tolerance": angle_tolerance, "timeout": timeout},
+                    "position_tolerance": position_tolerance, "angle_tolerance": angle_tolerance, "timeout": timeout,
+                    "collision_force": collision_force, "collision_torque": collision_torque},
         constraints=[{"name": "position", "kind": "equality", "gain": "$gain",
                       "output": {"type": "frame_position", "frame": frame, "goal": ref}}, rot, *_speed_limits(frame)],
         monitors=[
             {"event": "reached", "outcome": "success", "type": "pose_reached", "frame": frame, "goal": ref,
              "threshold": "$position_tolerance", "angle_tolerance": "$angle_tolerance", "symmetric": symmetric},
             {"event": "timeout", "outcome": "failure", "type": "timeout", "duration": "$timeout"},
+            {"event": "collision", "outcome": "failure", "type": "wrench_above", "frame": frame,
+             "threshold": "$collision_force", "torque_threshold": "$collision_torque"},
         ],
-        outputs=["t", "q"], max_duration=timeout + 1.0,
+        inputs=["joint_position", "wrench"], outputs=["t", "q"], max_duration=timeout + 1.0,
     )
 
 

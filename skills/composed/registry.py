@@ -47,8 +47,9 @@ class AtomicEntry:
 
 
 ATOMIC_SKILLS: dict[str, AtomicEntry] = {
-    "move_cartesian": AtomicEntry(L.move_cartesian, ("reached",), ("timeout",), ("goal", "frame")),
-    "move_cartesian_symmetric": AtomicEntry(L.move_cartesian_symmetric, ("reached",), ("timeout",), ("goal", "frame"),
+    "move_cartesian": AtomicEntry(L.move_cartesian, ("reached",), ("timeout", "collision"), ("goal", "frame")),
+    "move_cartesian_symmetric": AtomicEntry(L.move_cartesian_symmetric, ("reached",), ("timeout", "collision"),
+                                            ("goal", "frame"),
                                             signature_of=L.move_cartesian, fixed=("symmetric",)),
     "guarded_cartesian": AtomicEntry(L.guarded_cartesian, ("contact",), ("too_far",), ("frame",)),
     "cylinder_insert": AtomicEntry(L.cylinder_insert, ("inserted",), ("safety_wrench", "tipped", "jammed", "stalled",

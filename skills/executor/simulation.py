@@ -10,14 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from skills.sim.grasp import DEFAULT_GRASP
 from skills.world import Mate, WorldModel
 
 TOP_FACE_WIDTH = 0.04  # m of the hole block's top face the contact model's ring carries
-# A rigid hand for now (the only simulator the product builds without the grasp model): the compressor's lid
-# is carried at its stand-off height straight into the big rotor's shaft (1-4 kN for 1.3 s, hidden by a rigid
-# hand); with the grip slipping past τ_slip it turns 40° in the fingers. Pass DEFAULT_GRASP once the lid's
-# transfer clears the parts already assembled (see docs/README-skills.md, "The grasp").
-EXECUTOR_GRASP = None
+EXECUTOR_GRASP = DEFAULT_GRASP  # the gripper's hold: compliant, slipping past τ_slip
 
 
 def mate_pair(m: Mate):

@@ -31,7 +31,8 @@ def test_grasp_and_insert_runs_the_papers_event_chain():
         ok = next(t for t in s.transitions if t.event in ATOMIC_SKILLS[s.skill].success)
         name = ok.to
     assert chain == [("pregrasp", "move_cartesian"), ("grasp", "move_cartesian"), ("close", "close_gripper"),
-                     ("postgrasp", "move_cartesian"), ("prehole", "move_cartesian"), ("approach", "guarded_cartesian"),
+                     ("postgrasp", "move_cartesian"), ("clearance", "move_cartesian"), ("prehole", "move_cartesian"),
+                     ("approach", "guarded_cartesian"),
                      ("insert", "cylinder_insert"), ("seat", "guarded_cartesian"), ("release", "open_gripper"),
                      ("retract", "move_cartesian")]
 
@@ -129,7 +130,8 @@ def test_a_bound_state_builds_its_atomic_skill():
         "grasp_frame": "g", "task_frame": "t", "fixed_frame": "h", "insertion_force": -31.0, "dither_amplitude": 1.1,
         "insertion_length": 0.19, "seat_force": 30.0, "seat_depth": 0.189,
         **{k: {"xyz": [0, 0, 0.05], "wxyz": [1, 0, 0, 0]} for k in (
-            "pregrasp_offset", "grasp_offset", "postgrasp_offset", "retract_offset", "prehole_offset")}})
+            "pregrasp_offset", "grasp_offset", "postgrasp_offset", "retract_offset", "prehole_offset",
+            "clearance_offset")}})
     assert m.unbound() == []
     spec = m.atomic("insert")
     assert spec.skill == "cylinder_insert" and spec.parameters["insertion_force"] == -31.0

@@ -27,8 +27,8 @@ def test_place_lid_runs_its_machine_to_done_and_scores_the_pose(lid_run):
     assert outcome.status == "succeeded" and outcome.state == "done"
     events = [(r["state"], r["event"]) for r in ex.stream.snapshot("event") if r["event"] not in (
         "state_entered", "transition", "log", "gripper")]
-    assert [e for _, e in events][2:-2] == ["reached", "reached", "gripper_closed", "reached", "reached", "contact",
-                                            "gripper_opened", "reached", "machine_ended"]
+    assert [e for _, e in events][2:-2] == ["reached", "reached", "gripper_closed", "reached", "reached", "reached",
+                                            "contact", "gripper_opened", "reached", "machine_ended"]
     assert outcome.pose_error["position_m"] < 1e-3 and outcome.pose_error["angle_rad"] < 2e-3
     assert abs(outcome.final_axial_force_n) > 10.0 * 0.5  # the guarded move stopped on contact (|F| > 10 N)
     lid_z = ex.sim.part_pose["lid"][2, 3]
@@ -80,7 +80,7 @@ def test_replay_from_the_log_and_seed_reproduces_the_state_sequence(lid_run, com
     world = compressor_planned[2]
     _, ex, _ = lid_run
     original = state_sequence(ex.stream.snapshot())
-    assert len(original) == 8
+    assert len(original) == 9
     assert replay(ex.stream.snapshot(), world, HOME_Q) == original
 
 

@@ -63,10 +63,11 @@ def test_compressor_machines_reference_frames_by_name(compressor_plan, compresso
     rotor = compressor_plan.entries[0]
     machine = rotor.composed_skill
     assert machine.name == "grasp_and_insert" and machine.unbound() == []
-    assert [s.name for s in machine.states] == ["pregrasp", "grasp", "close", "postgrasp", "prehole", "approach",
-                                                "insert", "seat", "release", "retract"]
+    assert [s.name for s in machine.states] == ["pregrasp", "grasp", "close", "postgrasp", "clearance", "prehole",
+                                                "approach", "insert", "seat", "release", "retract"]
     assert [s.skill for s in machine.states] == [
-        "move_cartesian", "move_cartesian", "close_gripper", "move_cartesian", "move_cartesian", "guarded_cartesian",
+        "move_cartesian", "move_cartesian", "close_gripper", "move_cartesian", "move_cartesian", "move_cartesian",
+        "guarded_cartesian",
         "cylinder_insert", "guarded_cartesian", "open_gripper", "move_cartesian"]
     assert machine.parameters["symmetric"] is True
     app = rotor.application_parameters

@@ -331,3 +331,19 @@ def test_a_monitor_reads_a_frame_no_constraint_uses(cell):
         assert (res.event, res.outcome) == ("too_far", "failure")
         ends[frame] = res.t
     assert ends["flange"] == pytest.approx(ends["tcp"], abs=0.02)  # 1 cm at 2 cm/s: ~0.5 s either way
+
+
+def test_a_free_space_move_into_the_housing_stops_on_collision(cell):
+    """The held rotor sent 5 mm into the housing's top face, beside its bore: the move ends `collision` at the
+    collision force (the arm's collision detection), instead of pushing on at the contact stiffness."""
+    cs = make_cell_sim(cell)
+    task = cell.insert_for("small_rotor")
+    beside = Pose(xyz=[0.05, 0.0, -0.005], wxyz=[0, 1, 0, 0])  # 50 mm off the axis: over the face, r = 30.5 mm
+    specs = grasp_specs(cell.world, task.grasp_frame) + [
+        L.move_cartesian(task.hole_frame, L.above(0.02), frame=task.task_frame, symmetric=True, name="above"),
+        L.move_cartesian(task.hole_frame, beside, frame=task.task_frame, symmetric=True, speed=0.02, name="into")]
+    results = run_chain(cs.runner, specs)
+    assert [r.event for r in results] == ["reached"] * 2 + ["gripper_closed"] + ["reached"] * 2 + ["collision"]
+    log = results[-1]
+    peak = float(np.sqrt(np.max(log.column("fx") ** 2 + log.column("fy") ** 2 + log.column("fz") ** 2)))
+    assert 0.8 * L.COLLISION_FORCE <= peak < 1.5 * L.COLLISION_FORCE  # the log's last row is a step before the stop
