@@ -44,16 +44,18 @@ frames:
   - name: back_feeders
     pose: {relative_to: world, xyz: [0.35, 0.30, 0.25], wxyz: [1.0, 0.0, 0.0, 0.0]}
 presentations:
+  # each panel stands 0.2 m beside its place on the plate, so that it comes in straight across: from beside the
+  # feeders (x 0.30) the upright panel's transfer ran into the motor pulley and the motor on them (collision)
   - part: panel_left
     frame: feeder_panel_left
-    pose: {relative_to: world, xyz: [0.30, -0.35, 0.10], wxyz: [1.0, 0.0, 0.0, 0.0]}
+    pose: {relative_to: world, xyz: [0.40, -0.20, 0.10], wxyz: [1.0, 0.0, 0.0, 0.0]}
   - part: panel_right
     frame: feeder_panel_right
-    pose: {relative_to: world, xyz: [0.30, 0.35, 0.10], wxyz: [1.0, 0.0, 0.0, 0.0]}
+    pose: {relative_to: world, xyz: [0.60, 0.20, 0.10], wxyz: [1.0, 0.0, 0.0, 0.0]}
   # in front: they move +y
   - part: motor_pulley
     frame: feeder_motor_pulley
-    pose: {relative_to: front_feeders, xyz: [0.0, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.41, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: bearing
     frame: feeder_bearing
     pose: {relative_to: front_feeders, xyz: [0.06, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}

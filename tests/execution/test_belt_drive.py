@@ -82,8 +82,8 @@ def test_the_bearing_chain_seats_the_bearing_in_its_panel_and_the_end_cap_on_the
     from skills.sim.cell import ROTOR_SEAT_STIFFNESS
 
     pkg, _, world, tasks = belt_drive_planned
-    names = ("place_panel_right", "insert_bearing", "insert_shaft", "insert_end_cap", "insert_shaft_spacer",
-             "insert_drive_pulley")
+    names = ("place_panel_left", "place_panel_right", "insert_bearing", "insert_shaft", "insert_end_cap",
+             "insert_shaft_spacer", "insert_drive_pulley")  # the left panel first: it stands in the bearing's way
     run = [t for t in tasks if t.task in names]
     assert [t.task for t in run] == list(names)  # the plan's order
     ex = Executor(world, run, HOME_Q, seed=0, max_attempts=1)
