@@ -52,10 +52,16 @@ presentations:
   - part: panel_right
     frame: feeder_panel_right
     pose: {relative_to: world, xyz: [0.60, 0.20, 0.10], wxyz: [1.0, 0.0, 0.0, 0.0]}
-  # in front: they move +y
+  # in front: they move +y. A part held meets the analytic bore of a part it mates with still on its feeder (the
+  # model's hole block is a ring 40 mm wider than the bore): the idler pulley is 0.14 m from its spacer (at 0.05 m
+  # the spacer's transfer met the pulley's block, 101 N: collision). The idler stack's parts are beyond the left
+  # panel's presentation (x 0.31..0.49 at y -0.2, where it still stands in the idler-stack test, which leaves the
+  # panel out: from x 0.41 the spacer ran into it, 144 N). The motor pulley is 0.10 m before the bearing, so its
+  # transfer clears it (0.06 m apart it clipped it, 85 N); at the row's far end (x 0.71) its insertion on the
+  # motor's shaft ended tilted 0.105 deg (rigid hand or compliant grasp alike, no slip), from here 0.033 deg
   - part: motor_pulley
     frame: feeder_motor_pulley
-    pose: {relative_to: front_feeders, xyz: [0.41, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [-0.04, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: bearing
     frame: feeder_bearing
     pose: {relative_to: front_feeders, xyz: [0.06, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
@@ -68,15 +74,15 @@ presentations:
   - part: idler_spacer
     frame: feeder_idler_spacer
     pose: {relative_to: front_feeders, xyz: [0.23, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
-  - part: idler_pulley
-    frame: feeder_idler_pulley
-    pose: {relative_to: front_feeders, xyz: [0.28, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: washer
     frame: feeder_washer
-    pose: {relative_to: front_feeders, xyz: [0.32, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.28, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   - part: nut
     frame: feeder_nut
-    pose: {relative_to: front_feeders, xyz: [0.35, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+    pose: {relative_to: front_feeders, xyz: [0.31, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
+  - part: idler_pulley
+    frame: feeder_idler_pulley
+    pose: {relative_to: front_feeders, xyz: [0.37, 0.0, 0.0], wxyz: [0.70710678, -0.70710678, 0.0, 0.0]}
   # behind: they move -y
   - part: motor
     frame: feeder_motor
