@@ -45,6 +45,7 @@ GRIP_REARM = 0.8  # a slip has ended once the load falls below this share of τ_
 SETTLE_FORCE_TOLERANCE = 1e-3
 SETTLE_TORQUE_TOLERANCE = 1e-5
 SETTLE_ITERATIONS = 20
+SETTLE_SPRING_BACK = 1.5  # a released part moves at most this times its deepest penetration at release
 SETTLE_STICK = 0.25  # a contact's stick spring against its normal stiffness (the contact model's default, ContactParams)
 
 
@@ -129,6 +130,17 @@ def _settle_step(contacts, origin: np.ndarray, residual: np.ndarray) -> np.ndarr
     A = np.asarray(rows)
     K = A.T @ (np.asarray(ks)[:, None] * A)
     return np.linalg.lstsq(K, residual, rcond=1e-9)[0]
+
+
+def _penetration_and_motion(contacts, origin: np.ndarray, delta: np.ndarray) -> tuple[float, float]:
+    """(the deepest penetration, the largest motion of a contact point or the origin under the step δ). A step is
+    cut to the penetration, and the whole settle to SETTLE_SPRING_BACK times the one it started with: a single
+    off-centre mesh contact once made the least-squares steps turn the lid 14° and carry it 44 mm."""
+    pressed = [c for c in contacts if c.normal_force > 0.0 and c.depth > 0.0]
+    if not pressed:
+        return 0.0, 0.0
+    moves = [np.linalg.norm(delta[:3] + np.cross(delta[3:], np.asarray(c.point, dtype=float) - origin)) for c in pressed]
+    return max(c.depth for c in pressed), max(max(moves), float(np.linalg.norm(delta[:3])))
 
 
 def _displaced(T: np.ndarray, delta: np.ndarray) -> np.ndarray:
@@ -373,7 +385,7 @@ class Simulator:
         T = self.part_pose[part].copy()
         start = T.copy()
         self.contact.set_held(part)
-        residual, steps = np.zeros(6), 0
+        residual, steps, budget = np.zeros(6), 0, None
         for steps in range(1, SETTLE_ITERATIONS + 1):
             res = self.contact.step(T, np.zeros(6), self._dt)
             residual = res.wrench + load
@@ -383,7 +395,14 @@ class Simulator:
             delta = _settle_step(res.contacts, T[:3, 3], residual)
             if delta is None:  # nothing to push against (a load and no contact): not a static state, stay
                 break
-            T = _displaced(T, delta)
+            deepest, largest = _penetration_and_motion(res.contacts, T[:3, 3], delta)
+            if budget is None:  # springing back undoes the penetration it was released with, no more
+                budget = SETTLE_SPRING_BACK * deepest
+            scale = min(1.0, deepest / largest, budget / largest) if largest > 0.0 else 1.0
+            T = _displaced(T, delta * scale)
+            budget -= scale * largest
+            if budget <= 0.0:
+                break
         self.part_pose[part] = T
         residual = self.contact.step(T, np.zeros(6), self._dt).wrench + load  # the model keeps this pose
         self.contact.set_held(None)

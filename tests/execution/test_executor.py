@@ -222,3 +222,21 @@ def test_a_released_part_under_a_load_settles_at_load_over_stiffness(compressor_
     assert _wrench_at(sim, "small_rotor", settled)[2] == pytest.approx(weight, rel=1e-3)
     sim.settle("small_rotor")
     assert np.linalg.norm(sim.part_pose["small_rotor"][:3, 3] - cad[:3, 3]) < 1e-7
+
+
+def test_a_released_part_springs_back_no_further_than_it_was_pressed_in(compressor_planned):
+    """The lid pressed 40 um in and tilted 1 deg about its x = y diagonal, so that it bears on two points of one
+    edge: let go, it moves no further than its deepest penetration (an elastic spring-back undoes it, nothing more;
+    unbounded least-squares steps moved it 1.44x as far here, and once carried a lid 44 mm and turned it 14 deg)."""
+    import pinocchio as pin
+
+    sim, cad = _released_pressed(compressor_planned, "place_lid", 4e-5)
+    tilted = sim.part_pose["lid"].copy()
+    tilted[:3, :3] = tilted[:3, :3] @ pin.exp3(np.radians(1.0) * np.array([1.0, 1.0, 0.0]) / np.sqrt(2.0))
+    sim.part_pose["lid"] = tilted
+    sim.contact.set_held("lid")
+    deepest = max(c.depth for c in sim.contact.step(tilted, np.zeros(6), sim.cfg.dt).contacts)
+    sim.contact.set_held(None)
+    detail = sim.settle("lid")
+    assert 1e-4 < deepest < 2e-3
+    assert 0 < detail["moved_m"] <= deepest + 1e-6
