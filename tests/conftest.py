@@ -85,6 +85,15 @@ def xvfb_run() -> str:
 
 
 @pytest.fixture(scope="session")
+def freecad_gui() -> str:
+    """The FreeCAD GUI executable (the workbench and viewer GUI tests run it under Xvfb)."""
+    exe = shutil.which("freecad") or shutil.which("FreeCAD")
+    if exe is None:
+        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
+    return exe
+
+
+@pytest.fixture(scope="session")
 def postgres_url() -> str:
     """A PostgreSQL server URL (SQLAlchemy form) from ARBENCH_TEST_POSTGRES_URL; run.sh sets it."""
     url = os.environ.get("ARBENCH_TEST_POSTGRES_URL")

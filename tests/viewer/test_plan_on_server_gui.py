@@ -1,13 +1,11 @@
 """ARBench's "Plan on server" in FreeCAD's real GUI (Xvfb) against live `arbench serve`s on 127.0.0.1."""
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import httpx
 import pytest
 
-from tests.conftest import missing
 from tests.viewer.live_serve import arbench_serve
 from tests.workbench_gui.runner import build_compressor, run_gui_macro
 
@@ -16,10 +14,7 @@ MACRO = Path(__file__).with_name("plan_on_server_session.FCMacro")
 
 
 @pytest.fixture(scope="module")
-def session(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory):
-    exe = shutil.which("freecad") or shutil.which("FreeCAD")
-    if exe is None:
-        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
+def session(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory, freecad_gui):
     work = tmp_path_factory.mktemp("plan_on_server")
     model = build_compressor(freecadcmd, work, repo_root)
     import os
@@ -29,7 +24,7 @@ def session(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory):
             arbench_serve(work / "strict", ARBENCH_MAX_PART_EXTENT="0.05") as strict_url:
         os.environ["ARBENCH_PLANNER_URL"], os.environ["ARBENCH_PLANNER_URL_STRICT"] = url, strict_url
         try:
-            report = run_gui_macro(xvfb_run, work, macro=MACRO, model=model, freecad_exe=exe)
+            report = run_gui_macro(xvfb_run, work, macro=MACRO, model=model, freecad_exe=freecad_gui)
         finally:
             os.environ.pop("ARBENCH_PLANNER_URL"), os.environ.pop("ARBENCH_PLANNER_URL_STRICT")
         report["urls"] = (url, strict_url)

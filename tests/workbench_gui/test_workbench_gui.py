@@ -5,13 +5,11 @@ each test checks one part of that report.
 """
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.conftest import missing
 from tests.workbench_gui.runner import build_compressor, run_gui_macro
 
 pytestmark = pytest.mark.freecad
@@ -25,23 +23,17 @@ TASKS = ["ARBench_InsertTask", "ARBench_PlaceTask", "ARBench_ScrewTask"]
 
 
 @pytest.fixture(scope="module")
-def gui(freecad, xvfb_run, tmp_path_factory) -> dict:
-    exe = shutil.which("freecad") or shutil.which("FreeCAD")
-    if exe is None:
-        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
+def gui(freecad, xvfb_run, tmp_path_factory, freecad_gui) -> dict:
     work = tmp_path_factory.mktemp("gui")
-    return run_gui_macro(xvfb_run, work, copy=True, screenshot=work / "shot.png", freecad_exe=exe)
+    return run_gui_macro(xvfb_run, work, copy=True, screenshot=work / "shot.png", freecad_exe=freecad_gui)
 
 
 @pytest.fixture(scope="module")
-def showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) -> dict:
+def showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory, freecad_gui) -> dict:
     """The compressor sample, annotated headless by its build script, opened in the GUI."""
-    exe = shutil.which("freecad") or shutil.which("FreeCAD")
-    if exe is None:
-        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
     work = tmp_path_factory.mktemp("showcase")
     model = build_compressor(freecadcmd, work, repo_root)
-    return run_gui_macro(xvfb_run, work, screenshot=work / "workbench.png", model=model, freecad_exe=exe)
+    return run_gui_macro(xvfb_run, work, screenshot=work / "workbench.png", model=model, freecad_exe=freecad_gui)
 
 
 def steps(gui: dict, name: str):
@@ -325,16 +317,13 @@ def test_a_command_is_one_undo_step(gui):
 
 
 @pytest.fixture(scope="module")
-def step_showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) -> dict:
+def step_showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory, freecad_gui) -> dict:
     """The bolted plates written as AP214 STEP (B-splines, split cylinders), imported and suggested in the GUI."""
     import os
     import subprocess
 
     from tests.workbench import cad_models
 
-    exe = shutil.which("freecad") or shutil.which("FreeCAD")
-    if exe is None:
-        missing("the FreeCAD GUI executable (apt-get install freecad-python3)")
     work = tmp_path_factory.mktemp("step_showcase")
     env = dict(os.environ, HOME=str(work / "build_home"), ARBENCH_REPO=str(repo_root), ARBENCH_STEP_SCHEME="AP214IS",
                ARBENCH_STEP_OUT=str(work))
@@ -342,7 +331,7 @@ def step_showcase(freecad, freecadcmd, xvfb_run, repo_root, tmp_path_factory) ->
                    capture_output=True, text=True, timeout=300)
     model = work / "bolted_nurbs.step"
     assert model.is_file()
-    return run_gui_macro(xvfb_run, work, screenshot=work / "bolted.png", model=model, freecad_exe=exe)
+    return run_gui_macro(xvfb_run, work, screenshot=work / "bolted.png", model=model, freecad_exe=freecad_gui)
 
 
 def test_a_step_assembly_imported_and_suggested_in_the_gui(step_showcase):
