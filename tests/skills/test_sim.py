@@ -182,6 +182,17 @@ class _Couple:
         return self
 
 
+def _holding_big_rotor(robot, cell, **sim_kw) -> tuple[Simulator, _Couple]:
+    """A simulator whose gripper has closed on the big rotor, with a `_Couple` as its contact model."""
+    contact = _Couple()
+    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, **sim_kw)
+    _at_grasp(robot, sim, cell, "big_rotor")
+    sim.close_gripper()
+    for _ in range(12):
+        sim.step(np.zeros(7))
+    return sim, contact
+
+
 def _turn_about(axis: np.ndarray, R0: np.ndarray, R: np.ndarray) -> float:
     """The signed rotation angle of R relative to R0 about the world axis `axis` (a pure rotation about it)."""
     dR = R @ R0.T
@@ -193,13 +204,7 @@ def test_a_torque_ramp_turns_the_held_part_elastically_then_it_slips_at_mu_f_spa
     from skills.sim.grasp import GraspModel
 
     grasp = GraspModel()
-    contact = _Couple()
-    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=grasp,
-                    grip_elastic=True)
-    _at_grasp(robot, sim, cell, "big_rotor")
-    sim.close_gripper()
-    for _ in range(12):
-        sim.step(np.zeros(7))
+    sim, contact = _holding_big_rotor(robot, cell, grasp=grasp, grip_elastic=True)
     assert sim.held == "big_rotor"
     T_tcp = sim.T_world_tcp
     axis, p_tcp = T_tcp[:3, 0], T_tcp[:3, 3]  # the fingers close along the TCP's x
@@ -235,13 +240,8 @@ def test_without_the_elastic_turn_the_part_holds_still_until_it_slips_at_mu_f_sp
     """build_simulator's mode (the runner's admittance is the compliance): rigid below τ_slip, turning past it."""
     from skills.sim.grasp import GraspModel
 
-    grasp, contact = GraspModel(), _Couple()
-    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=grasp,
-                    grip_elastic=False)
-    _at_grasp(robot, sim, cell, "big_rotor")
-    sim.close_gripper()
-    for _ in range(12):
-        sim.step(np.zeros(7))
+    grasp = GraspModel()
+    sim, contact = _holding_big_rotor(robot, cell, grasp=grasp, grip_elastic=False)
     axis, T0 = sim.T_world_tcp[:3, 0], sim.part_pose["big_rotor"].copy()
     for level, turns in ((0.97, False), (1.03, True)):
         contact.wrench[3:] = level * grasp.slip_torque * axis
@@ -255,12 +255,7 @@ def test_a_slip_changes_the_parts_pose_in_the_hand_for_good(robot, cell):
     """The default grasp (no elastic turn): a load past τ_slip turns the part about the finger axis through
     the TCP; the turn stays when the load goes and rides with the hand as the robot moves; below τ_slip the
     part holds still. One grasp_slipped event per slip, however long it lasts."""
-    contact = _Couple()
-    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact)
-    _at_grasp(robot, sim, cell, "big_rotor")
-    sim.close_gripper()
-    for _ in range(12):
-        sim.step(np.zeros(7))
+    sim, contact = _holding_big_rotor(robot, cell)
     T_tcp = sim.T_world_tcp
     axis, tau_slip = T_tcp[:3, 0], sim.grasp.slip_torque
     assert tau_slip == pytest.approx(0.3 * 400 * 0.04 / 2)  # the default gripper: μ F span / 2
@@ -287,12 +282,7 @@ def test_a_slip_changes_the_parts_pose_in_the_hand_for_good(robot, cell):
 
 
 def test_a_rigid_hand_is_an_explicit_opt_out(robot, cell):
-    contact = _Couple()
-    sim = Simulator(robot, cell.world, Q0, SimConfig(gripper_time=0.01), contact=contact, grasp=None)
-    _at_grasp(robot, sim, cell, "big_rotor")
-    sim.close_gripper()
-    for _ in range(12):
-        sim.step(np.zeros(7))
+    sim, contact = _holding_big_rotor(robot, cell, grasp=None)
     in_hand0 = np.linalg.inv(sim.T_world_tcp) @ sim.part_pose["big_rotor"]
     contact.wrench[3:] = 10.0 * sim.T_world_tcp[:3, 0]  # four times τ_slip of the default gripper
     for _ in range(100):
