@@ -31,29 +31,30 @@ def _across(r: np.ndarray) -> np.ndarray:
 
 
 def _placed_triangles(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh], part: str) -> np.ndarray:
+    """The part's triangles (F, 3, 3) at its assembled placement, assembly frame."""
     m = meshes[part]
-    v = np.asarray(m.vertices) @ pose_matrix(pkg.part(part).placement)[:3, :3].T \
-        + pose_matrix(pkg.part(part).placement)[:3, 3]
-    return v[np.asarray(m.faces)]
+    T = pose_matrix(pkg.part(part).placement)
+    return (np.asarray(m.vertices) @ T[:3, :3].T + T[:3, 3])[np.asarray(m.faces)]
 
 
-def clearance_depth(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh], task: str,
+def clearance_depth(pkg: AssemblyPackage, triangles: Mapping[str, np.ndarray], task: str,
                     in_place: Sequence[str]) -> float:
     """The distance (m) from the task's assembled pose, against its assembly direction, at which the moving part
-    is beyond every part of `in_place` within its footprint, plus CLEARANCE_MARGIN; 0 if nothing is there."""
+    is beyond every part of `in_place` within its footprint, plus CLEARANCE_MARGIN; 0 if nothing is there.
+    `triangles`: each part's placed triangles (`_placed_triangles`)."""
     t = pkg.task(task)
     r = -np.asarray(t.assembly_direction, dtype=float)
     r /= np.linalg.norm(r)
     across = _across(r)
     tol = sweep_tolerance(pkg)
-    moving = _placed_triangles(pkg, meshes, t.moving_part).reshape(-1, 3)
+    moving = triangles[t.moving_part].reshape(-1, 3)
     lo, hi = (moving @ across).min(axis=0) + tol, (moving @ across).max(axis=0) - tol
     leading = float((moving @ r).min())
     top = -np.inf
     for name in in_place:
         if name == t.moving_part:
             continue
-        tri = _placed_triangles(pkg, meshes, name)
+        tri = triangles[name]
         uv = tri @ across
         inside = np.all(uv.min(axis=1) <= hi, axis=1) & np.all(uv.max(axis=1) >= lo, axis=1)
         if inside.any():
@@ -67,9 +68,10 @@ def clearance_depths(pkg: AssemblyPackage, meshes: Mapping[str, trimesh.Trimesh]
     empty without meshes (a plan made from the precedence graph alone keeps its stand-offs)."""
     if meshes is None:
         return {}
+    triangles = {p.name: _placed_triangles(pkg, meshes, p.name) for p in pkg.parts}  # placed once, not per task
     in_place = [p.name for p in pkg.parts if p.fixed]
     depths: dict[str, float] = {}
     for name in order:
-        depths[name] = clearance_depth(pkg, meshes, name, in_place)
+        depths[name] = clearance_depth(pkg, triangles, name, in_place)
         in_place.append(pkg.task(name).moving_part)
     return depths
